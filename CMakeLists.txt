@@ -70,3 +70,32 @@ if(RADREG_BUILD_BENCHMARKS)
     target_link_libraries(${bench_name} PRIVATE radreg_lib benchmark::benchmark)
   endforeach()
 endif()
+
+# libFuzzer targets for the readers (tools/fuzz/*_fuzzer.cc; run them with
+# tools/fuzz.sh). Needs clang: -DCMAKE_CXX_COMPILER=clang++-14. The readers'
+# closure (src/io, src/geodesy) is built again as radreg_fuzz_lib with
+# -fsanitize=address,undefined,fuzzer-no-link, the fuzzers with
+# -fsanitize=fuzzer,address,undefined; undefined behaviour is fatal. The
+# default (gcc) build is not affected.
+option(RADREG_BUILD_FUZZERS "Build the libFuzzer targets in tools/fuzz (clang only)" OFF)
+if(RADREG_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RADREG_BUILD_FUZZERS needs clang: -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  set(RADREG_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  file(GLOB RADREG_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS src/io/*.cc src/geodesy/*.cc)
+  add_library(radreg_fuzz_lib STATIC ${RADREG_FUZZ_LIB_SOURCES})
+  target_include_directories(radreg_fuzz_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}
+                             ${GeographicLib_INCLUDE_DIRS} ${FCCP_INCLUDE_DIR})
+  target_link_libraries(radreg_fuzz_lib PUBLIC Ceres::ceres Eigen3::Eigen ${GeographicLib_LIBRARIES} glog::glog
+                        nlohmann_json::nlohmann_json Threads::Threads)
+  target_compile_options(radreg_fuzz_lib PRIVATE ${RADREG_FUZZ_SANITIZERS} -fsanitize=fuzzer-no-link)
+  file(GLOB RADREG_FUZZERS CONFIGURE_DEPENDS tools/fuzz/*_fuzzer.cc)
+  foreach(fuzzer_source ${RADREG_FUZZERS})
+    get_filename_component(fuzzer_name ${fuzzer_source} NAME_WE)
+    add_executable(${fuzzer_name} ${fuzzer_source})
+    target_link_libraries(${fuzzer_name} PRIVATE radreg_fuzz_lib)
+    target_compile_options(${fuzzer_name} PRIVATE ${RADREG_FUZZ_SANITIZERS} -fsanitize=fuzzer)
+    target_link_options(${fuzzer_name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  endforeach()
+endif()

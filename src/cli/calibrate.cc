@@ -5,6 +5,7 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
+#include "batch/validation.h"
 #include "cli/command.h"
 #include "cli/common_flags.h"
 #include "io/input_error.h"
@@ -19,6 +20,9 @@ DEFINE_string(formulation, "ml",
 DEFINE_string(truth, "", "calibrate: truth.json of a simulated run, to print truth and error in σ.");
 DEFINE_string(at, "", "observe: evaluate at the biases of this truth.json instead of the prior mean.");
 DEFINE_string(rectified, "", "calibrate: write the plots rectified by the estimates to this CSV.");
+DEFINE_bool(allow_radars_without_plots, false,
+            "Accept a sensors file naming radars that have no plots in the log (their biases are not "
+            "estimated and the report lists them) instead of refusing it.");
 DEFINE_int32(max_iterations, 500, "Maximum Levenberg-Marquardt iterations.");
 DEFINE_string(loss, "none", "Robust loss on the data residuals: none, huber or cauchy (Ceres' losses).");
 DEFINE_double(loss_scale, 3.0,
@@ -45,7 +49,10 @@ int CalibrateImpl(const CalibrateOptions& options, std::ostream& out) {
   options.Check();
   const PlotLog log = ReadPlotLog(options.plots_path);
   const Sensors sensors = ReadSensors(options.sensors_path);
-  ReportContext context{options.plots_path, options.sensors_path, std::nullopt};
+  ValidationOptions checks;
+  checks.allow_radars_without_plots = options.allow_radars_without_plots;
+  ReportContext context{options.plots_path, options.sensors_path, std::nullopt,
+                        ValidatePlotLog(log, sensors, checks)};
   if (!options.truth_path.empty()) context.truth = ReadTruth(options.truth_path);
   const CalibrationData data = PrepareCalibrationData(log, sensors);
   LOG(INFO) << data.plots.size() << " plots of " << data.radar_ids.size() << " radars, "
@@ -118,6 +125,7 @@ CalibrateOptions FromFlags(bool observe) {
   } catch (const InputError& e) {
     throw UsageError(e.what());
   }
+  o.allow_radars_without_plots = FLAGS_allow_radars_without_plots;
   o.batch.max_iterations = FLAGS_max_iterations;
   o.batch.threads = FLAGS_threads;
   o.batch.loss_scale = FLAGS_loss_scale;

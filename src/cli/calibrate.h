@@ -30,6 +30,9 @@ struct CalibrateOptions {
   std::string rectified_path;  // calibrate only
   BatchOptions batch;
   bool observe = false;
+  // A radar of the sensors file without plots: refused (false) or listed
+  // in the report with its biases not estimated (true).
+  bool allow_radars_without_plots = false;
 
   void Check() const;  // UsageError for missing required flags
 };

@@ -8,6 +8,7 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
+#include "batch/validation.h"
 #include "cli/command.h"
 #include "cli/common_flags.h"
 #include "io/plot_log.h"
@@ -47,6 +48,7 @@ int FilterImpl(const FilterCommandOptions& options, std::ostream& out) {
   options.Check();
   const PlotLog log = ReadPlotLog(options.plots_path);
   const Sensors sensors = ReadSensors(options.sensors_path);
+  ValidatePlotLog(log, sensors);  // throws InputError for what no filter can use
   const CalibrationData data = PrepareCalibrationData(log, sensors);
   const FilterResult result = RunFilter(data, sensors, options.filter);
   const FilterMethodTraits traits = TraitsOf(options.filter.method);

@@ -43,6 +43,19 @@ Json ParseJsonFile(const std::string& path) {
     if (reason.rfind("[json.exception", 0) == 0 && pos != std::string::npos) reason = reason.substr(pos + 2);
     throw InputError(InputErrorMessage(path, LineOfByte(text, byte), "",
                                        "invalid JSON at byte " + std::to_string(e.byte) + ": " + reason));
+  } catch (const nlohmann::json::out_of_range& e) {
+    // A number beyond the range of a double (out_of_range.406, "number
+    // overflow parsing '1e999'"). It carries no position: find the number.
+    std::string reason = e.what();
+    const size_t pos = reason.find("] ");
+    if (reason.rfind("[json.exception", 0) == 0 && pos != std::string::npos) reason = reason.substr(pos + 2);
+    long line = 0;
+    const size_t open = reason.find('\''), close = reason.rfind('\'');
+    if (open != std::string::npos && close > open + 1) {
+      const size_t at = text.find(reason.substr(open + 1, close - open - 1));
+      if (at != std::string::npos) line = LineOfByte(text, at);
+    }
+    throw InputError(InputErrorMessage(path, line, "", "invalid JSON: " + reason + " (beyond the range of a double)"));
   }
 }
 

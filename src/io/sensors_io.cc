@@ -130,6 +130,9 @@ RadarSensor ParseRadarSensor(const JsonNode& r) {
             node.FailGot("must be a number > 0, or null for no prior information");
           }
           sd = b == kTimeOffsetKey ? node.Number() : BiasFromFile(b, node.Number());
+          // A denormal number of degrees is 0 in radians: the prior would
+          // divide by zero.
+          if (!(*sd > 0.0)) node.FailGot("must be a number > 0 (it is 0 in radians)");
         }
         if (b == kTimeOffsetKey) {
           s.time_offset_prior_std_s = sd;

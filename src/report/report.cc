@@ -205,6 +205,21 @@ json ReportToJson(const CalibrationResult& r, const ReportContext& c) {
   }
   j["coverage"] = cov_json;
   j["warnings"] = r.warnings;
+  if (c.data_checks) {
+    const ValidationReport& v = *c.data_checks;
+    nlohmann::json checks;
+    checks["plots"] = v.plots;
+    checks["radars"] = v.radars;
+    checks["targets"] = v.targets;
+    checks["plots_per_radar"] = v.plots_per_radar;
+    checks["groups"] = v.groups;
+    checks["simultaneous_groups"] = v.simultaneous_groups;
+    checks["plots_unpaired"] = v.plots_unpaired;
+    checks["groups_by_radars"] = v.groups_by_radars;
+    checks["radars_without_plots"] = v.radars_without_plots;
+    checks["messages"] = v.messages;
+    j["data_checks"] = checks;
+  }
   return j;
 }
 

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "batch/calibrate.h"
+#include "batch/validation.h"
 #include "data/plot.h"
 #include "data/truth.h"
 
@@ -20,6 +21,7 @@ struct ReportContext {
   std::string plots_path;
   std::string sensors_path;
   std::optional<Truth> truth;  // --truth / --at
+  std::optional<ValidationReport> data_checks;  // batch/validation.h, when run
 };
 
 // The whole report; `observe` results (solved = false) carry no estimates.

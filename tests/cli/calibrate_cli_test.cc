@@ -113,6 +113,21 @@ TEST_P(CliErrors, ExitCodeAndMessage) {
                                 "0,R1,T1,1000,10,abc,40,116,10\n");
   WriteText(tmp.Sub("other.csv"), "time_s,radar,target,range_m,azimuth_deg,elevation_deg,lat_deg,lon_deg,height_m\n"
                                   "0,R9,T1,1000,10,1,40,116,10\n");
+  // R1 alone, twice as many radars in the sensors file as in the log.
+  WriteText(tmp.Sub("single.csv"), "time_s,radar,target,range_m,azimuth_deg,elevation_deg,lat_deg,lon_deg,height_m\n"
+                                   "0,R1,T1,1000,10,1,40,116,10\n5,R1,T1,1000,10,1,40,116,10\n");
+  WriteText(tmp.Sub("dup.csv"), "time_s,radar,target,range_m,azimuth_deg,elevation_deg,lat_deg,lon_deg,height_m\n"
+                                "0,R1,T1,1000,10,1,40,116,10\n0,R2,T1,1000,10,1,40.4,116,10\n"
+                                "0,R1,T1,1000,10,1,40,116,10\n");
+  WriteText(tmp.Sub("jump.csv"), "time_s,radar,target,range_m,azimuth_deg,elevation_deg,lat_deg,lon_deg,height_m\n"
+                                 "0,R1,T1,1000,10,1,40,116,10\n0,R2,T1,1000,10,1,40.4,116,10\n"
+                                 "5,R1,T1,1000,10,1,41,116,10\n5,R2,T1,1000,10,1,40.4,116,10\n");
+  WriteText(tmp.Sub("apart.csv"), "time_s,radar,target,range_m,azimuth_deg,elevation_deg,lat_deg,lon_deg,height_m\n"
+                                  "0,R1,T1,1000,10,1,40,116,10\n2.5,R2,T1,1000,10,1,40.4,116,10\n");
+  WriteText(tmp.Sub("three.json"), R"({"radars":[{"id":"R1","noise":{"range_m":50,"azimuth_deg":0.5,"elevation_deg":0.5}},
+                                    {"id":"R2","noise":{"range_m":50,"azimuth_deg":0.5,"elevation_deg":0.5}},
+                                    {"id":"R3","noise":{"range_m":50,"azimuth_deg":0.5,"elevation_deg":0.5}}]})");
+  WriteText(tmp.Sub("one.json"), R"({"radars":[{"id":"R1","noise":{"range_m":50,"azimuth_deg":0.5,"elevation_deg":0.5}}]})");
   WriteText(tmp.Sub("zero.json"), R"({"radars":[{"id":"R1","noise":{"range_m":0,"azimuth_deg":0.5,"elevation_deg":0.5}},
                                     {"id":"R2","noise":{"range_m":50,"azimuth_deg":0.5,"elevation_deg":0.5}}]})");
   std::string args = GetParam().args;
@@ -145,6 +160,22 @@ INSTANTIATE_TEST_SUITE_P(
                   "bad.csv:2: elevation_deg: not a number"},
         ErrorCase{"UnknownRadar", "calibrate --plots @TMP/other.csv --sensors " + kSensors, 1,
                   "other.csv:2: radar: radar \"R9\" is not in the sensors file"},
+        ErrorCase{"SensorsRadarWithoutPlots", "calibrate --plots " + kPlots + " --sensors @TMP/three.json", 1,
+                  "three.json: radars[2].id: radar R3 has no plots in " + kPlots},
+        ErrorCase{"SingleRadar", "calibrate --plots @TMP/single.csv --sensors @TMP/one.json", 1,
+                  "single.csv: radar: only radar R1 has plots: registration needs at least two radars"},
+        ErrorCase{"DuplicatePlot", "calibrate --plots @TMP/dup.csv --sensors " + kSensors, 1,
+                  "dup.csv:4: time_s: radar R1 has two plots of target T1 at the same time (lines 2 and 4"},
+        ErrorCase{"PlatformJump", "calibrate --plots @TMP/jump.csv --sensors " + kSensors, 1,
+                  "jump.csv:4: lat_deg/lon_deg/height_m: radar R1's platform moves 111"},
+        ErrorCase{"NoCommonInstant", "observe --plots @TMP/apart.csv --sensors " + kSensors + " --report @TMP/o.json",
+                  1, "apart.csv: time_s: no pair of radars saw a common target at the same time"},
+        ErrorCase{"FilterSingleRadar",
+                  "filter --method aam-kf --plots @TMP/single.csv --sensors " + kSensors + " --history @TMP/h.csv", 1,
+                  "radars[1].id: radar R2 has no plots in"},
+        ErrorCase{"SingleRadarWithoutOthers",
+                  "calibrate --plots @TMP/single.csv --sensors " + kSensors + " --allow_radars_without_plots", 1,
+                  "only radar R1 has plots"},
         ErrorCase{"ZeroSigma", "calibrate --plots " + kPlots + " --sensors @TMP/zero.json", 1,
                   "radars[0].noise.range_m: must be > 0"},
         ErrorCase{"MissingTruth", "calibrate --plots " + kPlots + " --sensors " + kSensors + " --truth @TMP/t.json",
@@ -153,6 +184,50 @@ INSTANTIATE_TEST_SUITE_P(
                   "calibrate --plots " + kPlots + " --sensors " + kSensors + " --report @TMP/no/dir/r.json", 1,
                   "no/dir/r.json"}),
     [](const auto& info) { return std::string(info.param.name); });
+
+INSTANTIATE_TEST_SUITE_P(
+    MonteCarlo, CliErrors,
+    ::testing::Values(
+        ErrorCase{"MissingProblem", "montecarlo --out @TMP/mc", 2, "--problem is required"},
+        ErrorCase{"MissingOut", "montecarlo --problem " + SourcePath("problems/chen2012.json"), 2, "--out is required"},
+        ErrorCase{"NoRuns", "montecarlo --problem " + SourcePath("problems/chen2012.json") + " --out @TMP/mc --runs 0",
+                  2, "--runs must be >= 1"},
+        ErrorCase{"UnknownEstimator",
+                  "montecarlo --problem " + SourcePath("problems/chen2012.json") + " --out @TMP/mc --estimators x", 2,
+                  "--estimators: unknown estimator \"x\""},
+        ErrorCase{"BadGeometry",
+                  "montecarlo --problem " + SourcePath("problems/chen2012.json") + " --out @TMP/mc --filter_geometry y",
+                  2, "--filter_geometry must be measured or fused"},
+        ErrorCase{"MissingProblemFile", "montecarlo --problem @TMP/none.json --out @TMP/mc", 1,
+                  "none.json: cannot open"},
+        ErrorCase{"ForeignFlag",
+                  "montecarlo --problem " + SourcePath("problems/chen2012.json") + " --out @TMP/mc --model abcm", 2,
+                  "--model is not a flag of 'radreg montecarlo'"},
+        ErrorCase{"MergeWithoutFolders", "montecarlo-merge --out @TMP/m", 2, "name the shard folders"},
+        ErrorCase{"MergeMissingOut", "montecarlo-merge @TMP/a", 2, "--out is required"},
+        ErrorCase{"MergeNotAStudy", "montecarlo-merge @TMP --out @TMP/m", 1, "study.json"},
+        ErrorCase{"UnknownCommand", "frobnicate", 2, "frobnicate"}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(CalibrateCli, ARadarWithoutPlotsIsListedWhenAllowed) {
+  TempDir tmp;
+  WriteText(tmp.Sub("three.json"), R"({"radars":[{"id":"R1","noise":{"range_m":50,"azimuth_deg":0.5,"elevation_deg":0.5}},
+                                    {"id":"R2","noise":{"range_m":50,"azimuth_deg":0.5,"elevation_deg":0.5}},
+                                    {"id":"R3","noise":{"range_m":50,"azimuth_deg":0.5,"elevation_deg":0.5}}]})");
+  const std::string report = tmp.Sub("r.json");
+  const Exit e = RunRadreg("calibrate --plots " + kPlots + " --sensors " + tmp.Sub("three.json") +
+                               " --allow_radars_without_plots --report " + report,
+                           tmp);
+  ASSERT_EQ(e.code, 0) << e.err;
+  const nlohmann::json j = nlohmann::json::parse(ReadBytes(report));
+  EXPECT_EQ(j["radars_without_plots"], nlohmann::json::array({"R3"}));
+  EXPECT_EQ(j["data_checks"]["radars_without_plots"], nlohmann::json::array({"R3"}));
+  EXPECT_EQ(j["data_checks"]["plots"], 400);
+  EXPECT_EQ(j["data_checks"]["simultaneous_groups"], 200);
+  EXPECT_EQ(j["data_checks"]["plots_per_radar"]["R1"], 200);
+  EXPECT_FALSE(j["estimates"].contains("R3.range_m"));
+  EXPECT_TRUE(j["estimates"].contains("R1.range_m"));
+}
 
 TEST(CalibrateCli, NonConvergenceExitsOneAndSaysSo) {
   TempDir tmp;

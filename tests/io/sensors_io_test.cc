@@ -199,6 +199,28 @@ TEST(SensorsIo, MalformedJsonNamesTheFileAndTheLine) {
   EXPECT_TRUE(ThrowsInputError([&] { ReadSensors(empty); }, {empty + ":1: invalid JSON at byte"}));
 }
 
+// Found by tools/fuzz (sensors_fuzzer): nlohmann reports a number beyond
+// a double as out_of_range without a position; it must still be an
+// InputError naming the file and the line of the number.
+TEST(SensorsIo, ANumberBeyondADoubleIsAnInputErrorWithItsLine) {
+  TempDir dir;
+  const std::string path = WriteText(dir, "sensors.json",
+                                     "{ \"radars\": [\n  { \"id\": \"R1\",\n    \"noise\": { \"range_m\": 1e999 } } ] }\n");
+  EXPECT_TRUE(ThrowsInputError([&] { ReadSensors(path); },
+                               {path + ":3: invalid JSON: ", "1e999", "beyond the range of a double"}));
+}
+
+// Found by tools/fuzz: a prior std of 4.9e-324 degrees is a valid positive
+// number in the file but 0 in radians, and the prior would divide by it.
+TEST(SensorsIo, APriorStdThatIsZeroInRadiansIsRefused) {
+  json j = SensorsExample();
+  j["radars"][0]["prior"]["std"]["azimuth_deg"] = 4.9e-324;
+  EXPECT_TRUE(ThrowsInputError([&] { SensorsFromJson(j, "s.json"); },
+                               {"s.json: radars[0].prior.std.azimuth_deg: must be a number > 0 (it is 0 in radians)"}));
+  j["radars"][0]["prior"]["std"]["azimuth_deg"] = 1e-300;  // tiny but representable: accepted
+  EXPECT_GT(*SensorsFromJson(j, "s.json").radars[0].prior_std[kAzimuth], 0.0);
+}
+
 TEST(SensorsIo, MissingFileIsAnInputError) {
   TempDir dir;
   const std::string path = dir.File("absent.json");

@@ -1,0 +1,279 @@
+// Semantic checks of a plot log against a sensors file (batch/validation.h).
+#include "batch/validation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <set>
+
+#include <Eigen/Core>
+#include <glog/logging.h>
+
+#include "batch/plot_geometry.h"
+#include "geodesy/geodesy.h"
+#include "io/atomic_file.h"
+#include "io/input_error.h"
+
+namespace radreg {
+namespace {
+
+constexpr const char* kPositionFields = "lat_deg/lon_deg/height_m";
+
+std::string Printf(const char* format, double x) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, x);
+  return buffer;
+}
+
+// A distance (m) or speed (m/s) for messages: one decimal below 10, whole
+// units above.
+std::string Rounded(double x) { return Printf(x < 10.0 ? "%.1f" : "%.0f", x); }
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string s;
+  for (size_t i = 0; i < items.size(); ++i) s += (i ? ", " : "") + items[i];
+  return s;
+}
+
+// A finding of one check: the two lines involved and the message; the one
+// to report is the one whose later line comes first in the file.
+struct Finding {
+  long line = 0;  // the later of the two lines
+  std::string field;
+  std::string what;
+};
+
+// Keeps the earliest finding and counts the others.
+class Findings {
+ public:
+  void Add(long line, std::string field, std::string what) {
+    ++count_;
+    if (count_ == 1 || line < first_.line) first_ = {line, std::move(field), std::move(what)};
+  }
+  // Throws the earliest finding, if any, with the count of the others.
+  void ThrowIfAny(const std::string& file, const std::string& others) const {
+    if (count_ == 0) return;
+    std::string what = first_.what;
+    if (count_ > 1) what += " (and " + std::to_string(count_ - 1) + " more " + others + ")";
+    throw InputError(InputErrorMessage(file, first_.line, first_.field, what));
+  }
+
+ private:
+  long count_ = 0;
+  Finding first_;
+};
+
+std::string Lines(long a, long b) {
+  const long lo = std::min(a, b), hi = std::max(a, b);
+  return "lines " + std::to_string(lo) + " and " + std::to_string(hi);
+}
+
+}  // namespace
+
+ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, const ValidationOptions& options) {
+  const std::string plots_file = log.source.empty() ? "plot log" : log.source;
+  const std::string sensors_file = sensors.source.empty() ? "sensors" : sensors.source;
+  const size_t n_radars = log.radar_ids.size();
+  const std::vector<Plot>& plots = log.plots;
+
+  ValidationReport report;
+  report.plots = static_cast<long>(plots.size());
+
+  // Per radar of the log: its plots and its first line.
+  std::vector<long> count(n_radars, 0), first_line(n_radars, 0);
+  std::vector<bool> target_seen(log.target_ids.size(), false);
+  for (const Plot& p : plots) {
+    CHECK(p.radar >= 0 && static_cast<size_t>(p.radar) < n_radars) << "plot radar index out of range";
+    CHECK(p.target >= 0 && static_cast<size_t>(p.target) < log.target_ids.size())
+        << "plot target index out of range";
+    // The readers never let these through; a log built in memory might,
+    // and a NaN would break the sorts below.
+    if (!std::isfinite(p.time_s)) throw InputError(InputErrorMessage(plots_file, p.line, "time_s", "not finite"));
+    if (!std::isfinite(p.radar_position.lat_deg) || !std::isfinite(p.radar_position.lon_deg) ||
+        !std::isfinite(p.radar_position.height_m)) {
+      throw InputError(InputErrorMessage(plots_file, p.line, kPositionFields, "not finite"));
+    }
+    if (count[p.radar]++ == 0 || p.line < first_line[p.radar]) first_line[p.radar] = p.line;
+    target_seen[p.target] = true;
+  }
+  report.targets = static_cast<int>(std::count(target_seen.begin(), target_seen.end(), true));
+
+  // 1. Every radar of the log is in the sensors file.
+  {
+    int unknown = -1;
+    for (size_t r = 0; r < n_radars; ++r) {
+      if (count[r] == 0 || sensors.RadarIndex(log.radar_ids[r]) >= 0) continue;
+      if (unknown < 0 || first_line[r] < first_line[unknown]) unknown = static_cast<int>(r);
+    }
+    if (unknown >= 0) {
+      std::vector<std::string> known;
+      for (const RadarSensor& s : sensors.radars) known.push_back(s.id);
+      throw InputError(InputErrorMessage(plots_file, first_line[unknown], "radar",
+                                         "radar \"" + log.radar_ids[unknown] + "\" is not in the sensors file " +
+                                             sensors_file + " (its radars: " + Join(known) + ")"));
+    }
+  }
+
+  // 2. Every radar of the sensors file has plots.
+  {
+    std::vector<std::string> missing;
+    size_t first_missing = 0;
+    for (size_t s = 0; s < sensors.radars.size(); ++s) {
+      const int r = log.RadarIndex(sensors.radars[s].id);
+      if (r >= 0 && count[r] > 0) continue;
+      if (missing.empty()) first_missing = s;
+      missing.push_back(sensors.radars[s].id);
+    }
+    if (!missing.empty() && !options.allow_radars_without_plots) {
+      throw InputError(InputErrorMessage(
+          sensors_file, 0, "radars[" + std::to_string(first_missing) + "].id",
+          std::string(missing.size() == 1 ? "radar " : "radars ") + Join(missing) +
+              (missing.size() == 1 ? " has" : " have") + " no plots in " + plots_file +
+              ": its biases cannot be estimated (remove it from the sensors file)"));
+    }
+    report.radars_without_plots = missing;
+    for (const std::string& id : missing) {
+      report.messages.push_back(sensors_file + ": radar " + id + " has no plots in " + plots_file +
+                                "; its biases are not estimated");
+    }
+  }
+
+  // 3. At least two radars.
+  std::vector<int> with_plots;
+  for (size_t r = 0; r < n_radars; ++r)
+    if (count[r] > 0) with_plots.push_back(static_cast<int>(r));
+  report.radars = static_cast<int>(with_plots.size());
+  if (with_plots.size() < 2) {
+    const std::string what =
+        with_plots.empty() ? "no plots" : "only radar " + log.radar_ids[with_plots[0]] + " has plots";
+    throw InputError(InputErrorMessage(plots_file, 0, "radar",
+                                       what + ": registration needs at least two radars"));
+  }
+  for (const int r : with_plots) report.plots_per_radar[log.radar_ids[r]] = count[r];
+
+  // 4. Duplicates: one radar, one target, time_s within the window.
+  std::vector<int> order(plots.size());
+  std::iota(order.begin(), order.end(), 0);
+  {
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      const Plot &pa = plots[a], &pb = plots[b];
+      if (pa.radar != pb.radar) return pa.radar < pb.radar;
+      if (pa.target != pb.target) return pa.target < pb.target;
+      if (pa.time_s != pb.time_s) return pa.time_s < pb.time_s;
+      return a < b;
+    });
+    Findings duplicates;
+    for (size_t k = 1; k < order.size(); ++k) {
+      const Plot &a = plots[order[k - 1]], &b = plots[order[k]];
+      if (a.radar != b.radar || a.target != b.target || b.time_s - a.time_s > kSimultaneousWindowS) continue;
+      duplicates.Add(std::max(a.line, b.line), "time_s",
+                     "radar " + log.radar_ids[a.radar] + " has two plots of target " + log.target_ids[a.target] +
+                         " at the same time (" + Lines(a.line, b.line) + ", time_s " + FormatDouble(a.time_s) +
+                         " and " + FormatDouble(b.time_s) + "; plots within 1 ms are simultaneous)");
+    }
+    duplicates.ThrowIfAny(plots_file, "such pairs");
+  }
+
+  // 5. Platform motion: consecutive plots of one radar, by time.
+  {
+    std::vector<Eigen::Vector3d> ecef(plots.size());
+    for (size_t i = 0; i < plots.size(); ++i) ecef[i] = EcefFromGeodetic(plots[i].radar_position);
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      const Plot &pa = plots[a], &pb = plots[b];
+      if (pa.radar != pb.radar) return pa.radar < pb.radar;
+      if (pa.time_s != pb.time_s) return pa.time_s < pb.time_s;
+      return a < b;
+    });
+    Findings jumps;
+    for (size_t k = 1; k < order.size(); ++k) {
+      const Plot &a = plots[order[k - 1]], &b = plots[order[k]];
+      if (a.radar != b.radar) continue;
+      const double dt = b.time_s - a.time_s;
+      const double distance = (ecef[order[k]] - ecef[order[k - 1]]).norm();
+      const std::string radar = log.radar_ids[a.radar];
+      const std::string where = " (" + Lines(a.line, b.line) + ", time_s " + FormatDouble(a.time_s) + " and " +
+                                FormatDouble(b.time_s) + ")";
+      if (dt <= kSimultaneousWindowS) {
+        if (distance > kSameInstantPositionToleranceM) {
+          jumps.Add(std::max(a.line, b.line), kPositionFields,
+                    "radar " + radar + " is at two positions " + Rounded(distance) + " m apart at the same time" +
+                        where + ": plots of one radar within 1 ms must give the same platform position (to " +
+                        Rounded(kSameInstantPositionToleranceM) + " m)");
+        }
+        continue;
+      }
+      // Allowing the same position tolerance, the platform would have to
+      // move faster than any radar platform does.
+      if (distance - kSameInstantPositionToleranceM > kMaxPlatformSpeedMps * dt) {
+        jumps.Add(std::max(a.line, b.line), kPositionFields,
+                  "radar " + radar + "'s platform moves " + Rounded(distance) + " m in " + Printf("%.6g", dt) +
+                      " s" + where + ", " + Rounded(distance / dt) + " m/s, faster than any radar platform (limit " +
+                      Rounded(kMaxPlatformSpeedMps) + " m/s): a corrupted position or time_s");
+      }
+    }
+    jumps.ThrowIfAny(plots_file, "impossible platform moves");
+  }
+
+  // 6. Simultaneous groups, formed as batch/plot_geometry forms them.
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    const Plot &pa = plots[a], &pb = plots[b];
+    if (pa.target != pb.target) return pa.target < pb.target;
+    return pa.time_s < pb.time_s;
+  });
+  report.groups_by_radars.assign(static_cast<size_t>(report.radars) + 1, 0);
+  for (size_t k = 0; k < order.size();) {
+    const Plot& first = plots[order[k]];
+    std::set<int> radars;
+    size_t end = k;
+    while (end < order.size() && plots[order[end]].target == first.target &&
+           plots[order[end]].time_s - first.time_s <= kSimultaneousWindowS) {
+      radars.insert(plots[order[end]].radar);
+      ++end;
+    }
+    ++report.groups;
+    ++report.groups_by_radars[radars.size()];
+    if (radars.size() >= 2) {
+      ++report.simultaneous_groups;
+    } else {
+      report.plots_unpaired += static_cast<long>(end - k);
+    }
+    k = end;
+  }
+  // Whether two radars share a target id at all (at any times).
+  std::vector<std::set<int>> targets_of(n_radars);
+  for (const Plot& p : plots) targets_of[p.radar].insert(p.target);
+  bool share = false;
+  for (size_t i = 0; i < n_radars && !share; ++i) {
+    for (size_t j = i + 1; j < n_radars && !share; ++j) {
+      for (const int t : targets_of[i]) share = share || targets_of[j].count(t) != 0;
+    }
+  }
+  const std::string counts = std::to_string(report.plots) + " plots of " + std::to_string(report.targets) +
+                             " targets by " + std::to_string(report.radars) + " radars";
+  if (!share) {
+    throw InputError(InputErrorMessage(plots_file, 0, "target",
+                                       "no target is seen by more than one radar: registration is impossible (" +
+                                           counts + ")"));
+  }
+  if (options.require_simultaneous && report.simultaneous_groups == 0) {
+    throw InputError(InputErrorMessage(
+        plots_file, 0, "time_s",
+        "no pair of radars saw a common target at the same time: registration is impossible with "
+        "simultaneous plots (" +
+            counts +
+            "; the radars share target ids but never with time_s within 1 ms of each other: for radars "
+            "that do not scan together use the trajectory formulation, README)"));
+  }
+  if (options.require_simultaneous && report.plots_unpaired > 0) {
+    report.messages.push_back(plots_file + ": " + std::to_string(report.plots_unpaired) + " of " +
+                              std::to_string(report.plots) +
+                              " plots are of a target no other radar saw at the same time (within 1 ms): "
+                              "they carry no registration information");
+  }
+  for (const std::string& m : report.messages) LOG(WARNING) << m;
+  return report;
+}
+
+}  // namespace radreg
