@@ -73,6 +73,23 @@ struct Problem {
   std::vector<ProblemRadar> radars;
   std::vector<ProblemTarget> targets;
 
+  // True if the problem uses a feature of SPEC §6: a radar with a clock
+  // offset, a scan interval other than the problem's, a scan phase or a
+  // max_range_m, or a reference target. The simulator then writes the §6
+  // forms of the truth files (every <radar>.time_offset_s in truth.json,
+  // truth_targets.csv per plot with radar,true_time_s); otherwise the
+  // synchronous forms of §5.5.
+  bool HasSection6Features() const {
+    for (const auto& r : radars) {
+      if (r.time_offset_s != 0.0 || r.scan_phase_s != 0.0 || r.max_range_m) return true;
+      if (r.scan_interval_s != 0.0 && r.scan_interval_s != scan_interval_s) return true;
+    }
+    for (const auto& t : targets) {
+      if (t.reference) return true;
+    }
+    return false;
+  }
+
   // The sensors file a calibrator is given for this problem (no truth).
   Sensors ToSensors() const {
     Sensors s;

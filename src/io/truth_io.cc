@@ -9,6 +9,7 @@
 #include <climits>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <set>
 
@@ -28,6 +29,8 @@ using nlohmann::ordered_json;
 
 constexpr const char* kTimeOffsetName = "time_offset_s";  // SPEC §6
 constexpr const char* kTruthTargetColumns[] = {"time_s", "target", "x_ecef_m", "y_ecef_m", "z_ecef_m"};
+// The two more columns of the SPEC §6 form, appended in this order.
+constexpr const char* kSection6Columns[] = {"radar", "true_time_s"};
 
 [[noreturn]] void WriteError(const std::string& path, const std::string& field, const std::string& what) {
   throw InputError(InputErrorMessage(path, 0, field, "cannot write: " + what));
@@ -45,6 +48,11 @@ void WriteTruth(const std::string& path, const Truth& truth) {
     WriteError(path, "biases", std::to_string(truth.radar_ids.size()) + " radar ids but " +
                                    std::to_string(truth.biases.size()) + " bias vectors");
   }
+  const bool offsets = !truth.time_offsets_s.empty();
+  if (offsets && truth.time_offsets_s.size() != truth.radar_ids.size()) {
+    WriteError(path, "biases", std::to_string(truth.radar_ids.size()) + " radar ids but " +
+                                   std::to_string(truth.time_offsets_s.size()) + " time offsets");
+  }
   ordered_json j;
   j["problem"] = truth.problem;
   j["run"] = truth.run;
@@ -59,6 +67,10 @@ void WriteTruth(const std::string& path, const Truth& truth) {
       const std::string name = BiasFullName(id, i);
       const double internal = truth.biases[r][i];
       biases[name] = FiniteForWrite(i >= kAzimuth ? DegreesForFile(internal) : internal, path, "biases." + name);
+    }
+    if (offsets) {
+      const std::string name = id + "." + kTimeOffsetName;
+      biases[name] = FiniteForWrite(truth.time_offsets_s[r], path, "biases." + name);
     }
   }
   j["biases"] = biases;
@@ -79,7 +91,11 @@ Truth ReadTruth(const std::string& path) {
 
   const OrderedJsonNode biases = root["biases"];
   biases.RequireObject();
+  // Per radar (file order of first appearance): which of the seven biases
+  // were given, and its clock offset if given (SPEC §6).
   std::vector<std::array<bool, kNumBiases>> given;
+  std::vector<std::optional<double>> offsets;
+  bool any_offset = false;
   for (auto it = biases.value().begin(); it != biases.value().end(); ++it) {
     const std::string& key = it.key();
     const OrderedJsonNode node = biases.Member(key, it.value());
@@ -91,9 +107,9 @@ Truth ReadTruth(const std::string& path) {
       node.Fail("not a full bias name \"<radar>.<bias>\" with a radar id [A-Za-z0-9_.-]+");
     }
     const double value = node.Number();
-    if (bias == kTimeOffsetName) continue;  // SPEC §6; validated, Truth has no field for it yet
-    const int b = BiasIndexFromName(bias);
-    if (b < 0) {
+    const bool is_offset = bias == kTimeOffsetName;
+    const int b = is_offset ? -1 : BiasIndexFromName(bias);
+    if (!is_offset && b < 0) {
       std::string known;
       for (const char* n : kBiasNames) known += std::string(n) + ", ";
       node.Fail("unknown bias name " + Quoted(bias) + " (known: " + known + kTimeOffsetName + ")");
@@ -104,9 +120,15 @@ Truth ReadTruth(const std::string& path) {
       truth.radar_ids.push_back(radar);
       truth.biases.push_back(BiasVector{});
       given.push_back({});
+      offsets.emplace_back();
     }
-    truth.biases[r][b] = b >= kAzimuth ? DegToRad(value) : value;
-    given[r][b] = true;
+    if (is_offset) {
+      offsets[r] = value;
+      any_offset = true;
+    } else {
+      truth.biases[r][b] = b >= kAzimuth ? DegToRad(value) : value;
+      given[r][b] = true;
+    }
   }
   if (truth.radar_ids.empty()) biases.Fail("no biases (every bias of every radar is required)");
   for (size_t r = 0; r < truth.radar_ids.size(); ++r) {
@@ -116,23 +138,44 @@ Truth ReadTruth(const std::string& path) {
                                          "missing required key (every bias of every radar is required)"));
     }
   }
+  // SPEC §6: "absent from a file it is 0". A writer gives every radar's
+  // (ours does); a reader takes a missing one as 0.
+  if (any_offset) {
+    for (size_t r = 0; r < truth.radar_ids.size(); ++r) truth.time_offsets_s.push_back(offsets[r].value_or(0.0));
+  }
   return truth;
 }
 
 void WriteTruthTargets(const std::string& path, const std::vector<TruthTarget>& rows) {
+  // The form is the rows': all with a radar (SPEC §6) or none (§5.5).
+  const bool section6 = !rows.empty() && !rows.front().radar.empty();
   for (size_t k = 0; k < rows.size(); ++k) {
     const TruthTarget& t = rows[k];
     const std::string row = "row " + std::to_string(k) + ": ";
     if (!IsIdentifier(t.target)) WriteError(path, "target", row + "not an identifier " + Quoted(t.target));
     FiniteForWrite(t.time_s, path, "time_s");
     for (int a = 0; a < 3; ++a) FiniteForWrite(t.x_ecef[a], path, kTruthTargetColumns[2 + a]);
+    if (section6) {
+      if (!IsIdentifier(t.radar)) {
+        WriteError(path, "radar", row + "not an identifier " + Quoted(t.radar) +
+                                      " (the SPEC §6 form needs every row's radar)");
+      }
+      FiniteForWrite(t.true_time_s, path, "true_time_s");
+    } else if (!t.radar.empty()) {
+      WriteError(path, "radar", row + "has a radar but row 0 has none (one form per file)");
+    }
   }
-  WriteFileAtomically(path, [&rows](std::ostream& out) {
+  WriteFileAtomically(path, [&rows, section6](std::ostream& out) {
     for (size_t i = 0; i < std::size(kTruthTargetColumns); ++i) out << (i ? "," : "") << kTruthTargetColumns[i];
+    if (section6) {
+      for (const char* c : kSection6Columns) out << ',' << c;
+    }
     out << "\n";
     for (const TruthTarget& t : rows) {
       out << FormatDouble(t.time_s) << ',' << t.target << ',' << FormatDouble(t.x_ecef.x()) << ','
-          << FormatDouble(t.x_ecef.y()) << ',' << FormatDouble(t.x_ecef.z()) << '\n';
+          << FormatDouble(t.x_ecef.y()) << ',' << FormatDouble(t.x_ecef.z());
+      if (section6) out << ',' << t.radar << ',' << FormatDouble(t.true_time_s);
+      out << '\n';
     }
   });
 }
@@ -141,12 +184,28 @@ std::vector<TruthTarget> ReadTruthTargets(const std::string& path) {
   CsvReader csv(path);
   int c[std::size(kTruthTargetColumns)];
   for (size_t i = 0; i < std::size(kTruthTargetColumns); ++i) c[i] = csv.RequireColumn(kTruthTargetColumns[i]);
+  // SPEC §6 form: both more columns, or neither.
+  const int c_radar = csv.Column(kSection6Columns[0]);
+  const int c_true_time = csv.Column(kSection6Columns[1]);
+  if ((c_radar < 0) != (c_true_time < 0)) {
+    const char* missing = c_radar < 0 ? kSection6Columns[0] : kSection6Columns[1];
+    const char* present = c_radar < 0 ? kSection6Columns[1] : kSection6Columns[0];
+    throw InputError(InputErrorMessage(path, csv.header_line(), missing,
+                                       std::string("missing column (required with ") + present +
+                                           ", SPEC §6)"));
+  }
   std::vector<TruthTarget> rows;
   while (csv.NextRow()) {
     TruthTarget t;
     t.time_s = csv.Number(c[0]);
     t.target = csv.Identifier(c[1]);
     t.x_ecef = Eigen::Vector3d(csv.Number(c[2]), csv.Number(c[3]), csv.Number(c[4]));
+    if (c_radar >= 0) {
+      t.radar = csv.Identifier(c_radar);
+      t.true_time_s = csv.Number(c_true_time);
+    } else {
+      t.true_time_s = t.time_s;
+    }
     rows.push_back(t);
   }
   if (rows.empty()) {

@@ -31,7 +31,8 @@
 // give distinct run seeds, and within a run distinct (purpose, entity) give
 // distinct stream seeds. Run k thus depends only on (problem seed, k), and
 // each platform's process noise, each target's process noise and each
-// radar's measurement noise has a stream of its own: switching one off, or
+// radar's measurement noise (and each reference target's report errors)
+// has a stream of its own: switching one off, or
 // drawing more from it, leaves every other stream's draws unchanged.
 #ifndef RADREG_SIM_RANDOM_H_
 #define RADREG_SIM_RANDOM_H_
@@ -63,6 +64,7 @@ enum class NoisePurpose : std::uint64_t {
   kTargetMotion = 2,    // a target's white-acceleration process noise
   kMeasurement = 3,     // a radar's range/azimuth/elevation noise
   kTruthFromPrior = 4,  // a radar's true biases drawn from its prior (Monte Carlo)
+  kReference = 5,       // a reference target's report errors (SPEC §6, reference.csv)
 };
 
 // The seed of run `run` (>= 0) of a problem whose "seed" is problem_seed.
@@ -70,8 +72,8 @@ enum class NoisePurpose : std::uint64_t {
 std::uint64_t RunSeed(std::uint64_t problem_seed, int run);
 
 // The seed of one stream of a run: `entity` is the radar index (problem
-// order) for kPlatformMotion and kMeasurement, the target index for
-// kTargetMotion.
+// order) for kPlatformMotion and kMeasurement, the target index (problem
+// order) for kTargetMotion and kReference.
 std::uint64_t StreamSeed(std::uint64_t run_seed, NoisePurpose purpose, int entity);
 
 // Uniform and standard normal draws from one mt19937_64 stream (see the top

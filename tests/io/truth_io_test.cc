@@ -7,6 +7,7 @@
 #include <fstream>
 #include <functional>
 #include <initializer_list>
+#include <iterator>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -165,12 +166,69 @@ TEST(TruthIo, WriteRefusesInconsistentTruthAndLeavesNothing) {
   EXPECT_TRUE(fs::is_empty(dir.path()));
 }
 
+TEST(TruthIo, TimeOffsetsAreWrittenOnlyWhenTheTruthHasThem) {
+  TempDir dir;
+  // Synchronous (SPEC §5.5): no time_offset_s key at all.
+  const std::string sync = dir.File("sync.json");
+  WriteTruth(sync, ExampleTruth());
+  EXPECT_EQ(ReadAll(sync).find("time_offset_s"), std::string::npos);
+  EXPECT_TRUE(ReadTruth(sync).time_offsets_s.empty());
+  // SPEC §6: every radar's, after its seven biases, read back exactly.
+  Truth t = ExampleTruth();
+  t.time_offsets_s = {0.3, -0.2000000000000001};
+  const std::string path = dir.File("truth.json");
+  WriteTruth(path, t);
+  const ordered_json j = ordered_json::parse(ReadAll(path));
+  ASSERT_EQ(j["biases"].size(), 16u);
+  EXPECT_EQ(j["biases"]["Ship2.time_offset_s"].get<double>(), 0.3);
+  auto it = j["biases"].begin();
+  std::advance(it, 7);
+  EXPECT_EQ(it.key(), "Ship2.time_offset_s");
+  const Truth back = ReadTruth(path);
+  EXPECT_EQ(back.time_offsets_s, t.time_offsets_s);
+  EXPECT_EQ(back.TimeOffset(1), -0.2000000000000001);
+  for (size_t r = 0; r < t.biases.size(); ++r) EXPECT_EQ(back.biases[r], t.biases[r]) << r;
+  // A zero offset is still written when the truth has offsets.
+  t.time_offsets_s = {0.0, 0.0};
+  WriteTruth(path, t);
+  EXPECT_EQ(ordered_json::parse(ReadAll(path))["biases"]["Ship1.time_offset_s"].get<double>(), 0.0);
+  EXPECT_EQ(ReadTruth(path).time_offsets_s, (std::vector<double>{0.0, 0.0}));
+}
+
+TEST(TruthIo, AMissingTimeOffsetReadsAsZero) {
+  // SPEC §6: "absent from a file it is 0" (TruthJson gives only R1's).
+  TempDir dir;
+  const Truth t = ReadTruth(WriteText(dir, "truth.json", TruthJson().dump()));
+  EXPECT_EQ(t.time_offsets_s, (std::vector<double>{0.1, 0.0}));
+  EXPECT_EQ(t.TimeOffset(0), 0.1);
+  // A radar that has only a time offset still needs its seven biases.
+  json j = TruthJson();
+  j["biases"]["R3.time_offset_s"] = 0.5;
+  const std::string path = WriteText(dir, "r3.json", j.dump());
+  EXPECT_TRUE(ThrowsInputError([&] { ReadTruth(path); }, {path + ": biases.R3.range_m: missing required key"}));
+  j = TruthJson();
+  j["biases"]["R1.time_offset_s"] = "0.1";
+  const std::string bad = WriteText(dir, "bad.json", j.dump());
+  EXPECT_TRUE(ThrowsInputError([&] { ReadTruth(bad); }, {bad + ": biases.R1.time_offset_s: must be a number"}));
+}
+
+TEST(TruthIo, WriteRefusesBadTimeOffsets) {
+  TempDir dir;
+  const std::string path = dir.File("truth.json");
+  Truth t = ExampleTruth();
+  t.time_offsets_s = {0.1};
+  EXPECT_TRUE(ThrowsInputError([&] { WriteTruth(path, t); }, {path + ": biases: cannot write: 2 radar ids but 1 time offsets"}));
+  t.time_offsets_s = {0.1, std::numeric_limits<double>::infinity()};
+  EXPECT_TRUE(ThrowsInputError([&] { WriteTruth(path, t); }, {path + ": biases.Ship1.time_offset_s: cannot write"}));
+  EXPECT_TRUE(fs::is_empty(dir.path()));
+}
+
 std::vector<TruthTarget> ExampleTargets() {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-7e6, 7e6);
   std::vector<TruthTarget> rows;
   for (int k = 0; k < 500; ++k) {
-    rows.push_back({5.0 * k + 0.001 * (k % 7), k % 2 ? "T2" : "T1", Eigen::Vector3d(u(rng), u(rng), u(rng))});
+    rows.push_back({5.0 * k + 0.001 * (k % 7), k % 2 ? "T2" : "T1", Eigen::Vector3d(u(rng), u(rng), u(rng)), "", 0.0});
   }
   rows[0].x_ecef = Eigen::Vector3d(-2168000.5, 4384000.25, 4077985.0);
   return rows;
@@ -205,6 +263,61 @@ TEST(TruthIo, TruthTargetsAcceptTheSection6ColumnsAndAnyOrder) {
   EXPECT_EQ(rows[0].time_s, 5.2);
   EXPECT_EQ(rows[0].target, "T1");
   EXPECT_EQ(rows[0].x_ecef, Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(rows[0].radar, "R1");
+  EXPECT_EQ(rows[0].true_time_s, 5.0);
+  // Without the two columns: no radar, the true time is the stamp.
+  const std::string sync = WriteText(dir, "sync.csv", "time_s,target,x_ecef_m,y_ecef_m,z_ecef_m\n5.2,T1,1,2,3\n");
+  const std::vector<TruthTarget> s = ReadTruthTargets(sync);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0].radar, "");
+  EXPECT_EQ(s[0].true_time_s, 5.2);
+}
+
+TEST(TruthIo, Section6TruthTargetsWriteThenReadIsExact) {
+  TempDir dir;
+  std::vector<TruthTarget> rows = ExampleTargets();
+  for (size_t k = 0; k < rows.size(); ++k) {
+    rows[k].radar = k % 3 ? "R1" : "R.2";
+    rows[k].true_time_s = rows[k].time_s - (k % 3 ? 0.3 : -0.2);
+  }
+  const std::string path = dir.File("truth_targets.csv");
+  WriteTruthTargets(path, rows);
+  EXPECT_TRUE(NoTemporaries(dir.path()));
+  const std::string text = ReadAll(path);
+  EXPECT_EQ(text.substr(0, text.find('\n')), "time_s,target,x_ecef_m,y_ecef_m,z_ecef_m,radar,true_time_s");
+  EXPECT_NE(text.find("\n0,T1,-2168000.5,4384000.25,4077985,R.2,0.2\n"), std::string::npos);
+  const std::vector<TruthTarget> back = ReadTruthTargets(path);
+  ASSERT_EQ(back.size(), rows.size());
+  for (size_t k = 0; k < rows.size(); ++k) {
+    ASSERT_EQ(back[k].time_s, rows[k].time_s) << k;
+    ASSERT_EQ(back[k].target, rows[k].target) << k;
+    ASSERT_EQ(back[k].x_ecef, rows[k].x_ecef) << k;
+    ASSERT_EQ(back[k].radar, rows[k].radar) << k;
+    ASSERT_EQ(back[k].true_time_s, rows[k].true_time_s) << k;
+  }
+  // One form per file.
+  rows[9].radar = "";
+  EXPECT_TRUE(ThrowsInputError([&] { WriteTruthTargets(path, rows); }, {path + ": radar: cannot write: row 9: not an identifier"}));
+  rows = ExampleTargets();
+  rows[9].radar = "R1";
+  EXPECT_TRUE(ThrowsInputError([&] { WriteTruthTargets(path, rows); }, {path + ": radar: cannot write: row 9: has a radar"}));
+  rows = ExampleTargets();
+  for (TruthTarget& r : rows) r.radar = "R1";
+  rows[2].true_time_s = std::nan("");
+  EXPECT_TRUE(ThrowsInputError([&] { WriteTruthTargets(path, rows); }, {path + ": true_time_s: cannot write"}));
+}
+
+TEST(TruthIo, Section6TruthTargetsErrorsNameFileLineAndColumn) {
+  TempDir dir;
+  std::string path = WriteText(dir, "a.csv", "time_s,target,x_ecef_m,y_ecef_m,z_ecef_m,radar\n0,T1,1,2,3,R1\n");
+  EXPECT_TRUE(ThrowsInputError([&] { ReadTruthTargets(path); }, {path + ":1: true_time_s: missing column (required with radar"}));
+  path = WriteText(dir, "b.csv", "time_s,target,x_ecef_m,y_ecef_m,z_ecef_m,true_time_s\n0,T1,1,2,3,0\n");
+  EXPECT_TRUE(ThrowsInputError([&] { ReadTruthTargets(path); }, {path + ":1: radar: missing column (required with true_time_s"}));
+  const std::string h = "time_s,target,x_ecef_m,y_ecef_m,z_ecef_m,radar,true_time_s\n";
+  path = WriteText(dir, "c.csv", h + "0.3,T1,1,2,3,R1,0\n5.3,T1,1,2,3,R1,x5\n");
+  EXPECT_TRUE(ThrowsInputError([&] { ReadTruthTargets(path); }, {path + ":3: true_time_s: not a number \"x5\""}));
+  path = WriteText(dir, "d.csv", h + "0.3,T1,1,2,3,,0\n");
+  EXPECT_TRUE(ThrowsInputError([&] { ReadTruthTargets(path); }, {path + ":2: radar: "}));
 }
 
 TEST(TruthIo, TruthTargetsErrorsNameFileLineAndColumn) {
