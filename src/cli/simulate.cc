@@ -82,6 +82,17 @@ std::string SimulationSummary(const Problem& problem, const SimulateOptions& opt
       azimuth_deg.push_back(RadToDeg(p.measured.azimuth));
     }
     s << "  " << run.plots.radar_ids[i] << ": " << azimuth_deg.size() << " plots";
+    const ProblemRadar& radar = problem.radars[i];
+    if (problem.HasSection6Features()) {
+      const double interval = radar.scan_interval_s > 0.0 ? radar.scan_interval_s : problem.scan_interval_s;
+      s << " (scans every " << interval << " s from " << radar.scan_phase_s << " s, clock offset "
+        << radar.time_offset_s << " s";
+      if (radar.max_range_m) {
+        s << ", " << run.dropped_beyond_max_range[i] << " dropped beyond " << *radar.max_range_m / 1000.0
+          << " km";
+      }
+      s << ")";
+    }
     if (!azimuth_deg.empty()) {
       s << ", range " << Span(r_lo / 1000.0, r_hi / 1000.0, 3) << " km, azimuth "
         << AzimuthSpan(azimuth_deg) << " deg, elevation "
@@ -91,7 +102,11 @@ std::string SimulationSummary(const Problem& problem, const SimulateOptions& opt
   }
   s << "wrote " << options.out_dir << ": plots.csv (" << run.plots.plots.size()
     << " plots), sensors.json, truth.json, truth_targets.csv (" << run.truth_targets.size()
-    << " rows)\n";
+    << " rows)";
+  if (!run.reference.reports.empty()) {
+    s << ", reference.csv (" << run.reference.reports.size() << " reports)";
+  }
+  s << "\n";
   return s.str();
 }
 

@@ -1,4 +1,5 @@
-// `radreg simulate`: one run of a problem into a run folder (SPEC §5.5).
+// `radreg simulate`: one run of a problem into a run folder (SPEC §5.5;
+// with reference.csv for a problem with reference targets, SPEC §6).
 //
 //   radreg simulate --problem problems/chen2012.json --run 0 --out DIR
 //                   [--measurement_noise=false] [--process_noise=false]
@@ -27,7 +28,9 @@ struct SimulateOptions {
 
 // Reads the problem, simulates the run, writes the folder and prints a short
 // human summary to `summary` (problem, run, scans and time span, per radar
-// the plot count and range/azimuth/elevation spans, where it wrote).
+// the plot count, for a SPEC §6 problem its scan interval, phase, clock
+// offset and plots dropped beyond max_range_m, and range/azimuth/elevation
+// spans; where it wrote, with the reference reports' count).
 // InputError for a bad problem file or an unwritable folder.
 void SimulateImpl(const SimulateOptions& options, std::ostream& summary);
 

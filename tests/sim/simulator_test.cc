@@ -10,9 +10,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -24,10 +27,13 @@
 #include "geodesy/geodesy.h"
 #include "io/input_error.h"
 #include "io/plot_log.h"
+#include "io/reference_io.h"
 #include "io/sensors_io.h"
 #include "io/truth_io.h"
 #include "model/angles.h"
 #include "model/measurement.h"
+#include "sim/motion.h"
+#include "sim/random.h"
 
 namespace radreg {
 namespace {
@@ -37,9 +43,12 @@ using ::radreg::testing::Exit;
 using ::radreg::testing::ReadBytes;
 using ::radreg::testing::RunRadreg;
 using ::radreg::testing::TempDir;
+using ::radreg::testing::ThrowsInputError;
 
 const std::string kChen2012 = std::string(RADREG_SOURCE_DIR) + "/problems/chen2012.json";
 const std::string kChen2012Sway = std::string(RADREG_SOURCE_DIR) + "/problems/chen2012_sway.json";
+const std::string kAsync = std::string(RADREG_SOURCE_DIR) + "/problems/chen2012_async.json";
+const std::string kAdsb = std::string(RADREG_SOURCE_DIR) + "/problems/chen2012_adsb.json";
 const char* const kRunFiles[] = {"plots.csv", "sensors.json", "truth.json", "truth_targets.csv"};
 
 // A fresh temporary directory, removed at the end of the test.
@@ -365,9 +374,6 @@ TEST(Simulator, RejectsAProblemWithoutRadarsOrTargets) {
     EXPECT_NE(std::string(e.what()).find("chen2012.json"), std::string::npos) << e.what();
   }
   EXPECT_THROW(Simulate(problem, -1, SimulationOptions()), InputError);
-  Problem clock = problem;
-  clock.radars[1].time_offset_s = 0.2;  // SPEC §6: refused until simulated
-  EXPECT_THROW(Simulate(clock, 0, SimulationOptions()), InputError);
 }
 
 TEST(Simulator, CommittedSampleIsCurrent) {
@@ -383,6 +389,374 @@ TEST(Simulator, CommittedSampleIsCurrent) {
   }
 }
 
+// ---- SPEC §6: asynchronous radars, clock offsets, max_range_m, reference ----
+
+// The problem's true time span: scans happen at 0 <= t < scans * interval.
+double EndTime(const Problem& p) { return p.scans * p.scan_interval_s; }
+
+// Radar i's scan true times, from SPEC §6 directly.
+std::vector<double> ExpectedScanTimes(const Problem& p, size_t i) {
+  const ProblemRadar& r = p.radars[i];
+  std::vector<double> t;
+  for (int k = 0; r.scan_phase_s + k * r.scan_interval_s < EndTime(p); ++k) {
+    if (r.scan_phase_s + k * r.scan_interval_s >= 0.0) t.push_back(r.scan_phase_s + k * r.scan_interval_s);
+  }
+  return t;
+}
+
+// Ship i's track as the simulator draws it (sim/random.h seeding, the
+// problem's interval as the acceleration grid), long enough for stamps
+// after the end.
+WhiteAccelerationTrack ShipTrack(const Problem& p, size_t i, int run) {
+  GaussianGenerator g(StreamSeed(RunSeed(p.seed, run), NoisePurpose::kPlatformMotion, static_cast<int>(i)));
+  return PlatformTrack(p.radars[i].platform, p.scan_interval_s, p.scans + 10, &g);
+}
+
+// A §6 problem with every plot kept: chen2012_async without max_range_m.
+Problem AsyncUnlimited() {
+  Problem p = ReadProblem(kAsync);
+  for (ProblemRadar& r : p.radars) r.max_range_m.reset();
+  return p;
+}
+
+TEST(SimulatorSection6, AsyncProblemsHaveTheStatedFeatures) {
+  const Problem p = ReadProblem(kAsync);
+  EXPECT_TRUE(p.HasSection6Features());
+  EXPECT_FALSE(ReadProblem(kChen2012).HasSection6Features());
+  EXPECT_FALSE(ReadProblem(kChen2012Sway).HasSection6Features());
+  ASSERT_EQ(p.radars.size(), 2u);
+  EXPECT_EQ(p.radars[0].scan_interval_s, 4.8);
+  EXPECT_EQ(p.radars[1].scan_interval_s, 6.0);
+  EXPECT_NE(p.radars[0].scan_phase_s, p.radars[1].scan_phase_s);
+  EXPECT_EQ(p.radars[0].time_offset_s, 0.3);
+  EXPECT_EQ(p.radars[1].time_offset_s, -0.2);
+  EXPECT_EQ(p.targets.size(), 4u);
+  for (const ProblemRadar& r : p.radars) {
+    EXPECT_TRUE(r.max_range_m.has_value());
+    EXPECT_TRUE(r.sensor.time_offset_estimated);  // the sensors part frees the offset
+    ASSERT_TRUE(r.sensor.time_offset_prior_std_s.has_value());
+    EXPECT_EQ(*r.sensor.time_offset_prior_std_s, 1.0);
+  }
+  const Problem adsb = ReadProblem(kAdsb);
+  ASSERT_TRUE(adsb.targets[0].reference.has_value());
+  EXPECT_EQ(adsb.targets[0].reference->interval_s, 1.0);
+  EXPECT_EQ(adsb.targets[0].reference->sigma_horizontal_m, 10.0);
+  EXPECT_EQ(adsb.targets[0].reference->sigma_vertical_m, 20.0);
+}
+
+TEST(SimulatorSection6, ScanTimesStampsAndOrder) {
+  const Problem p = AsyncUnlimited();
+  const SimulatedRun run = Simulate(p, 0, SimulationOptions());
+  // Per radar: every scan at phase + k interval in [0, end), every target at each.
+  ASSERT_EQ(run.truth_targets.size(), run.plots.plots.size());  // one row per plot
+  size_t expected_plots = 0;
+  for (size_t i = 0; i < p.radars.size(); ++i) {
+    const std::vector<double> expected = ExpectedScanTimes(p, i);
+    ASSERT_FALSE(expected.empty());
+    EXPECT_EQ(expected.front(), p.radars[i].scan_phase_s);
+    EXPECT_LT(expected.back(), EndTime(p));
+    EXPECT_GE(expected.back() + p.radars[i].scan_interval_s, EndTime(p));
+    expected_plots += expected.size() * p.targets.size();
+    std::map<double, int> seen;  // true time -> plots
+    for (size_t n = 0; n < run.plots.plots.size(); ++n) {
+      const Plot& plot = run.plots.plots[n];
+      const TruthTarget& tt = run.truth_targets[n];
+      if (plot.radar != static_cast<int>(i)) continue;
+      EXPECT_EQ(tt.radar, p.radars[i].sensor.id);
+      EXPECT_EQ(tt.target, run.plots.target_ids[plot.target]);
+      EXPECT_EQ(tt.time_s, plot.time_s);
+      // The stamp is the true time plus the radar's clock offset.
+      EXPECT_EQ(plot.time_s, tt.true_time_s + p.radars[i].time_offset_s) << n;
+      ++seen[tt.true_time_s];
+    }
+    ASSERT_EQ(seen.size(), expected.size()) << p.radars[i].sensor.id;
+    size_t k = 0;
+    for (const auto& [t, count] : seen) {
+      EXPECT_EQ(t, expected[k++]);
+      EXPECT_EQ(count, static_cast<int>(p.targets.size())) << t;
+    }
+  }
+  EXPECT_EQ(run.plots.plots.size(), expected_plots);
+  // Order: stamp, then radar, then target.
+  for (size_t n = 1; n < run.plots.plots.size(); ++n) {
+    const Plot& a = run.plots.plots[n - 1];
+    const Plot& b = run.plots.plots[n];
+    EXPECT_TRUE(std::tie(a.time_s, a.radar, a.target) < std::tie(b.time_s, b.radar, b.target)) << n;
+  }
+  // Truth: every radar's clock offset.
+  EXPECT_EQ(run.truth.time_offsets_s, (std::vector<double>{0.3, -0.2}));
+}
+
+TEST(SimulatorSection6, ThePhaseSkipsScansBeforeZeroAndTheEndIsExclusive) {
+  Problem p = AsyncUnlimited();
+  p.scans = 10;                        // true times [0, 50) s
+  p.radars[0].scan_phase_s = -3.0;     // scans at -3 (skipped), 1.8, 6.6, ..., 49.8
+  p.radars[1].scan_interval_s = 12.5;  // 2, 14.5, 27, 39.5 (52 is past the end)
+  const SimulatedRun run = Simulate(p, 1, Noise(false, true));
+  std::set<double> t0, t1;
+  for (size_t n = 0; n < run.plots.plots.size(); ++n) {
+    (run.plots.plots[n].radar == 0 ? t0 : t1).insert(run.truth_targets[n].true_time_s);
+  }
+  EXPECT_EQ(t0.size(), 11u);
+  EXPECT_EQ(*t0.begin(), -3.0 + 4.8);
+  EXPECT_EQ(*t0.rbegin(), -3.0 + 11 * 4.8);
+  EXPECT_EQ(t1, (std::set<double>{2.0, 14.5, 27.0, 39.5}));
+}
+
+// Noise-free §6 plots: the measurement is MeasureFromEnu from the radar's
+// pose at the TRUE time (its ship's track at true_time_s, attitude at that
+// time) to the target at the true time (truth_targets), while the logged
+// position (and INS attitude) is the ship at the STAMP.
+void ExpectSection6NoiseFree(const Problem& p, int run_index, const SimulatedRun& run) {
+  ASSERT_EQ(run.truth_targets.size(), run.plots.plots.size());
+  std::vector<WhiteAccelerationTrack> tracks;
+  for (size_t i = 0; i < p.radars.size(); ++i) tracks.push_back(ShipTrack(p, i, run_index));
+  const auto ship_at = [&](size_t i, double t) {
+    const LocalEnuFrame frame(p.radars[i].platform.initial_position);
+    const Eigen::Vector3d enu =
+        t >= 0.0 ? tracks[i].PositionAt(t) : Eigen::Vector3d(tracks[i].PositionAt(0) + t * tracks[i].VelocityAt(0));
+    return frame.GeodeticFromEnu(enu);
+  };
+  for (size_t n = 0; n < run.plots.plots.size(); ++n) {
+    const Plot& plot = run.plots.plots[n];
+    const TruthTarget& tt = run.truth_targets[n];
+    const size_t i = static_cast<size_t>(plot.radar);
+    const Platform& platform = p.radars[i].platform;
+    // Logged: the INS record at the stamp (1e-9 deg ~ 0.1 mm; 1e-6 m).
+    const Geodetic at_stamp = ship_at(i, plot.time_s);
+    ASSERT_NEAR(plot.radar_position.lat_deg, at_stamp.lat_deg, 1e-9) << n;
+    ASSERT_NEAR(plot.radar_position.lon_deg, at_stamp.lon_deg, 1e-9) << n;
+    ASSERT_NEAR(plot.radar_position.height_m, at_stamp.height_m, 1e-6) << n;
+    const ReportedAttitude logged = ReportedAttitudeAt(platform, plot.time_s);
+    ASSERT_EQ(plot.attitude.stabilized, logged.stabilized);
+    ASSERT_NEAR(plot.attitude.heading, logged.heading, 1e-15) << n;
+    ASSERT_NEAR(plot.attitude.roll, logged.roll, 1e-15) << n;
+    // Measured: from the pose at the true time.
+    const Geodetic pose = ship_at(i, tt.true_time_s);
+    const Vec3<double> x_enu = EnuFromEcef(EcefFromGeodetic(pose), EcefFromEnuRotation(pose), Vec3<double>(tt.x_ecef));
+    const Polar<double> predicted =
+        MeasureFromEnu(x_enu, p.radars[i].bias.data(), ReportedAttitudeAt(platform, tt.true_time_s));
+    ASSERT_LE(std::abs(plot.measured.range - predicted.range), 1e-9 * predicted.range) << n;
+    ASSERT_LE(std::abs(WrapPi(plot.measured.azimuth - predicted.azimuth)), 1e-9) << n;
+    ASSERT_LE(std::abs(plot.measured.elevation - predicted.elevation), 1e-9) << n;
+  }
+}
+
+TEST(SimulatorSection6, NoiseFreePlotsMeasureFromThePoseAtTheTrueTime) {
+  const Problem p = AsyncUnlimited();
+  const SimulatedRun run = Simulate(p, 2, Noise(false, true));
+  ExpectSection6NoiseFree(p, 2, run);
+  // The offsets matter: R1's ship at its stamp (true time + 0.3 s) is ~3 m
+  // north of where it measured from (10 m/s north: 2.7e-5 deg).
+  const WhiteAccelerationTrack r1 = ShipTrack(p, 0, 2);
+  const LocalEnuFrame frame(p.radars[0].platform.initial_position);
+  for (size_t n = 0; n < run.plots.plots.size(); ++n) {
+    if (run.plots.plots[n].radar != 0) continue;
+    const double lat_true = frame.GeodeticFromEnu(r1.PositionAt(run.truth_targets[n].true_time_s)).lat_deg;
+    EXPECT_GT(run.plots.plots[n].radar_position.lat_deg - lat_true, 2e-5);
+    break;
+  }
+}
+
+TEST(SimulatorSection6, NoiseFreeSwayingPlatformsWithClockOffsets) {
+  // Unstabilised platforms: the INS attitude logged is that at the stamp, the
+  // one the radar measured with that at the true time. A negative phase and
+  // offset reach before t = 0 (ship extrapolated at its initial velocity).
+  Problem p = ReadProblem(kChen2012Sway);
+  p.scans = 40;
+  p.radars[0].time_offset_s = 0.45;
+  p.radars[0].scan_interval_s = 3.7;
+  p.radars[1].time_offset_s = -0.35;
+  p.radars[1].scan_phase_s = 0.1;
+  ASSERT_TRUE(p.HasSection6Features());
+  const SimulatedRun run = Simulate(p, 3, Noise(false, true));
+  EXPECT_LT(run.plots.plots.front().time_s, 0.0);  // R2's first stamp: 0.1 - 0.35
+  ExpectSection6NoiseFree(p, 3, run);
+}
+
+TEST(SimulatorSection6, NoiseFreeAsyncRunReadBackFromTheFiles) {
+  TempDir tmp;
+  const Problem p = AsyncUnlimited();
+  WriteRunFolder(tmp.Sub("run"), Simulate(p, 0, Noise(false, true)));
+  SimulatedRun back;
+  back.plots = ReadPlotLog(tmp.Sub("run/plots.csv"));
+  back.truth = ReadTruth(tmp.Sub("run/truth.json"));
+  back.truth_targets = ReadTruthTargets(tmp.Sub("run/truth_targets.csv"));
+  EXPECT_EQ(back.truth.time_offsets_s, (std::vector<double>{0.3, -0.2}));
+  ExpectSection6NoiseFree(p, 0, back);
+}
+
+TEST(SimulatorSection6, MaxRangeDropsExactlyThePlotsBeyondIt) {
+  const Problem limited = ReadProblem(kAsync);
+  const Problem unlimited = AsyncUnlimited();
+  for (bool noise : {false, true}) {
+    const SimulatedRun a = Simulate(limited, 4, Noise(noise, true));
+    const SimulatedRun b = Simulate(unlimited, 4, Noise(noise, true));
+    std::vector<long> dropped(2, 0);
+    size_t n = 0;
+    for (size_t bi = 0; bi < b.plots.plots.size(); ++bi) {
+      const Plot& q = b.plots.plots[bi];
+      const double max_range = *limited.radars[q.radar].max_range_m;
+      if (q.measured.range > max_range) {
+        ++dropped[q.radar];
+        continue;
+      }
+      ASSERT_LT(n, a.plots.plots.size());
+      const Plot& kept = a.plots.plots[n];
+      // The same plot, bit for bit: the limit changes no other draw.
+      EXPECT_EQ(kept.time_s, q.time_s);
+      EXPECT_EQ(kept.radar, q.radar);
+      EXPECT_EQ(kept.target, q.target);
+      EXPECT_EQ(kept.measured.range, q.measured.range);
+      EXPECT_EQ(kept.measured.azimuth, q.measured.azimuth);
+      EXPECT_EQ(kept.measured.elevation, q.measured.elevation);
+      EXPECT_EQ(a.truth_targets[n].x_ecef, b.truth_targets[bi].x_ecef);
+      ++n;
+    }
+    EXPECT_EQ(n, a.plots.plots.size());
+    EXPECT_EQ(a.dropped_beyond_max_range, dropped);
+    EXPECT_EQ(b.dropped_beyond_max_range, (std::vector<long>{0, 0}));
+    for (long d : dropped) EXPECT_GT(d, 0) << "the problem's max_range_m should drop some plots";
+    for (const Plot& q : a.plots.plots) EXPECT_LE(q.measured.range, *limited.radars[q.radar].max_range_m);
+  }
+}
+
+TEST(SimulatorSection6, ReferenceReportsHaveTheStatedSigmas) {
+  // 20000 reports of a target flying exactly at constant velocity (process
+  // noise off: its true position is known in closed form). The errors in
+  // the local ENU frame at the true position: mean 0 within 5/sqrt(N)
+  // sigma, variance sigma^2 within 5 sqrt(2/N) relative, East-North and
+  // North-Up correlations within 5/sqrt(N).
+  Problem p = ReadProblem(kAdsb);
+  p.scans = 4000;  // 20000 s
+  p.targets.resize(1);
+  p.targets[0].enu_state = {-20000, 10, 30000, -5, 8000, 0.1};  // stays near the fusion centre
+  const SimulatedRun run = Simulate(p, 5, Noise(true, false));
+  const ReferenceSpec& spec = *p.targets[0].reference;
+  ASSERT_EQ(run.reference.reports.size(), 20000u);
+  const LocalEnuFrame fc(p.fusion_center);
+  const auto& s = p.targets[0].enu_state;
+  double sum[3] = {0, 0, 0}, sum_sq[3] = {0, 0, 0}, en = 0, nu = 0;
+  for (size_t m = 0; m < run.reference.reports.size(); ++m) {
+    const ReferenceReport& r = run.reference.reports[m];
+    ASSERT_EQ(r.time_s, m * 1.0);
+    ASSERT_EQ(r.target, "T1");
+    ASSERT_EQ(r.sigma_horizontal_m, 10.0);
+    ASSERT_EQ(r.sigma_vertical_m, 20.0);
+    const Eigen::Vector3d truth = fc.EcefFromEnu(Eigen::Vector3d(s[0] + s[1] * r.time_s, s[2] + s[3] * r.time_s,
+                                                                 s[4] + s[5] * r.time_s));
+    const Eigen::Vector3d e = EcefFromEnuRotation(GeodeticFromEcef(truth)).transpose() *
+                              (EcefFromGeodetic(r.position) - truth);
+    const double z[3] = {e.x() / spec.sigma_horizontal_m, e.y() / spec.sigma_horizontal_m,
+                         e.z() / spec.sigma_vertical_m};
+    for (int c = 0; c < 3; ++c) {
+      sum[c] += z[c];
+      sum_sq[c] += z[c] * z[c];
+    }
+    en += z[0] * z[1];
+    nu += z[1] * z[2];
+  }
+  const double n = static_cast<double>(run.reference.reports.size());
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(sum[c] / n, 0.0, 5.0 / std::sqrt(n)) << c;
+    EXPECT_NEAR(sum_sq[c] / n, 1.0, 5.0 * std::sqrt(2.0 / n)) << c;
+  }
+  EXPECT_NEAR(en / n, 0.0, 5.0 / std::sqrt(n));
+  EXPECT_NEAR(nu / n, 0.0, 5.0 / std::sqrt(n));
+  // measurement_noise = false: exact reports (1e-6 m: the geodetic round trip).
+  const SimulatedRun exact = Simulate(p, 5, Noise(false, false));
+  for (size_t m = 0; m < exact.reference.reports.size(); m += 997) {
+    const ReferenceReport& r = exact.reference.reports[m];
+    const Eigen::Vector3d truth = fc.EcefFromEnu(Eigen::Vector3d(s[0] + s[1] * r.time_s, s[2] + s[3] * r.time_s,
+                                                                 s[4] + s[5] * r.time_s));
+    EXPECT_LT((EcefFromGeodetic(r.position) - truth).norm(), 1e-6) << m;
+  }
+}
+
+TEST(SimulatorSection6, ReferenceIsItsOwnStreamAndOrderedByTimeThenTarget) {
+  // chen2012_adsb is chen2012_async with a reference on T1 and the same seed:
+  // the plots and truth targets are the same bytes, only reference.csv is new.
+  TempDir tmp;
+  WriteRunFolder(tmp.Sub("async"), Simulate(ReadProblem(kAsync), 6, SimulationOptions()));
+  WriteRunFolder(tmp.Sub("adsb"), Simulate(ReadProblem(kAdsb), 6, SimulationOptions()));
+  for (const char* f : {"plots.csv", "truth_targets.csv"}) {
+    ExpectSameBytes(tmp.Sub("async/") + f, tmp.Sub("adsb/") + f);
+  }
+  EXPECT_FALSE(fs::exists(tmp.Sub("async/reference.csv")));
+  const ReferenceLog ref = ReadReferenceLog(tmp.Sub("adsb/reference.csv"));
+  ASSERT_EQ(ref.reports.size(), 1000u);  // 1000 s at 1 Hz
+  // Two reference targets at different rates: by time, then target.
+  Problem two = ReadProblem(kAdsb);
+  two.scans = 4;  // 20 s
+  two.targets[2].reference = ReferenceSpec{2.5, 5.0, 7.0};
+  const SimulatedRun run = Simulate(two, 0, SimulationOptions());
+  ASSERT_EQ(run.reference.reports.size(), 20u + 8u);
+  for (size_t m = 1; m < run.reference.reports.size(); ++m) {
+    const ReferenceReport& a = run.reference.reports[m - 1];
+    const ReferenceReport& b = run.reference.reports[m];
+    EXPECT_TRUE(a.time_s < b.time_s || (a.time_s == b.time_s && a.target == "T1" && b.target == "T3")) << m;
+  }
+  // Adding the second reference target changes none of T1's reports.
+  Problem one = two;
+  one.targets[2].reference.reset();
+  const SimulatedRun run1 = Simulate(one, 0, SimulationOptions());
+  size_t m1 = 0;
+  for (const ReferenceReport& r : run.reference.reports) {
+    if (r.target != "T1") continue;
+    EXPECT_EQ(r.position.lat_deg, run1.reference.reports[m1].position.lat_deg);
+    EXPECT_EQ(r.position.height_m, run1.reference.reports[m1].position.height_m);
+    ++m1;
+  }
+  EXPECT_EQ(m1, run1.reference.reports.size());
+}
+
+TEST(SimulatorSection6, SameRunGivesTheSameBytes) {
+  TempDir tmp;
+  const Problem p = ReadProblem(kAdsb);
+  WriteRunFolder(tmp.Sub("a"), Simulate(p, 9, SimulationOptions()));
+  WriteRunFolder(tmp.Sub("b"), Simulate(p, 9, SimulationOptions()));
+  for (const char* f : kRunFiles) ExpectSameBytes(tmp.Sub("a/") + f, tmp.Sub("b/") + f);
+  ExpectSameBytes(tmp.Sub("a/reference.csv"), tmp.Sub("b/reference.csv"));
+  // The §6 truth forms.
+  const std::string truth = ReadBytes(tmp.Sub("a/truth.json"));
+  EXPECT_NE(truth.find("\"R1.time_offset_s\": 0.3"), std::string::npos) << truth;
+  EXPECT_NE(truth.find("\"R2.time_offset_s\": -0.2"), std::string::npos) << truth;
+  const std::string targets = ReadBytes(tmp.Sub("a/truth_targets.csv"));
+  EXPECT_EQ(targets.substr(0, targets.find('\n')), "time_s,target,x_ecef_m,y_ecef_m,z_ecef_m,radar,true_time_s");
+  EXPECT_EQ(ReadTruthTargets(tmp.Sub("a/truth_targets.csv")).size(), ReadPlotLog(tmp.Sub("a/plots.csv")).plots.size());
+}
+
+TEST(SimulatorSection6, SynchronousTruthKeepsTheSection5Forms) {
+  TempDir tmp;
+  WriteRunFolder(tmp.Sub("run"), Simulate(ReadProblem(kChen2012), 0, SimulationOptions()));
+  EXPECT_EQ(ReadBytes(tmp.Sub("run/truth.json")).find("time_offset_s"), std::string::npos);
+  const std::string targets = ReadBytes(tmp.Sub("run/truth_targets.csv"));
+  EXPECT_EQ(targets.substr(0, targets.find('\n')), "time_s,target,x_ecef_m,y_ecef_m,z_ecef_m");
+  EXPECT_FALSE(fs::exists(tmp.Sub("run/reference.csv")));
+}
+
+TEST(SimulatorSection6, RejectsBadSection6Values) {
+  const Problem base = ReadProblem(kAdsb);
+  const auto rejects = [](const Problem& p, const std::string& key) {
+    return ThrowsInputError([&] { Simulate(p, 0, SimulationOptions()); }, {"chen2012_adsb.json", key});
+  };
+  Problem p = base;
+  p.targets[0].reference->sigma_vertical_m = 0.0;
+  EXPECT_TRUE(rejects(p, "targets[0].reference.sigma_vertical_m: must be > 0"));
+  p = base;
+  p.targets[0].reference->interval_s = -1.0;
+  EXPECT_TRUE(rejects(p, "targets[0].reference.interval_s: must be > 0"));
+  p = base;
+  p.radars[1].max_range_m = 0.0;
+  EXPECT_TRUE(rejects(p, "radars[1].max_range_m: must be > 0"));
+  p = base;
+  p.radars[0].scan_interval_s = -4.8;
+  EXPECT_TRUE(rejects(p, "radars[0].scan_interval_s: must be > 0"));
+  p = base;
+  p.radars[0].time_offset_s = std::nan("");
+  EXPECT_TRUE(rejects(p, "radars[0].bias.time_offset_s: must be finite"));
+}
+
 // ---- radreg simulate (the built binary) --------------------------------------
 
 TEST(SimulateCli, WritesTheRunFolderAndASummary) {
@@ -395,6 +769,21 @@ TEST(SimulateCli, WritesTheRunFolderAndASummary) {
   EXPECT_NE(e.out.find("R1: 200 plots"), std::string::npos) << e.out;
   EXPECT_NE(e.out.find("R2: 200 plots"), std::string::npos) << e.out;
   EXPECT_NE(e.out.find(dir), std::string::npos) << e.out;
+}
+
+TEST(SimulateCli, WritesReferenceCsvForAProblemWithReferenceTargets) {
+  TempDir tmp;
+  const std::string dir = tmp.Sub("adsb0");
+  const Exit e = RunRadreg("simulate --problem " + kAdsb + " --run 0 --out " + dir, tmp);
+  ASSERT_EQ(e.code, 0) << e.err;
+  for (const char* f : kRunFiles) EXPECT_TRUE(fs::is_regular_file(dir + "/" + f)) << f;
+  EXPECT_TRUE(fs::is_regular_file(dir + "/reference.csv"));
+  EXPECT_NE(e.out.find("reference.csv (1000 reports)"), std::string::npos) << e.out;
+  EXPECT_NE(e.out.find("scans every 4.8 s from 0 s, clock offset 0.3 s"), std::string::npos) << e.out;
+  EXPECT_NE(e.out.find("dropped beyond 150 km"), std::string::npos) << e.out;
+  WriteRunFolder(tmp.Sub("lib"), Simulate(ReadProblem(kAdsb), 0, SimulationOptions()));
+  ExpectSameBytes(dir + "/reference.csv", tmp.Sub("lib/reference.csv"));
+  ExpectSameBytes(dir + "/plots.csv", tmp.Sub("lib/plots.csv"));
 }
 
 TEST(SimulateCli, FlagsReachTheSimulator) {
