@@ -118,6 +118,11 @@ void SimulateImpl(const SimulateOptions& options, std::ostream& summary) {
             << problem.scans << " scans";
   const SimulatedRun run = Simulate(problem, options.run, options.simulation);
   WriteRunFolder(options.out_dir, run);
+  for (size_t i = 0; i < problem.radars.size(); ++i) {
+    if (!problem.radars[i].max_range_m) continue;
+    LOG(INFO) << problem.radars[i].sensor.id << ": " << run.dropped_beyond_max_range[i]
+              << " plots beyond max_range_m " << *problem.radars[i].max_range_m << " m dropped";
+  }
   LOG(INFO) << "wrote " << run.plots.plots.size() << " plots to " << options.out_dir;
   summary << SimulationSummary(problem, options, run);
 }

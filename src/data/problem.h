@@ -41,7 +41,7 @@ struct ProblemRadar {
   double scan_interval_s = 0.0;  // this radar's scan interval, s; ReadProblem puts the
                                  // problem's when the file has none (0 here: the problem's)
   double scan_phase_s = 0.0;     // true time of this radar's scan 0, s
-  std::optional<double> max_range_m;  // no plot beyond it (m); empty: no limit
+  std::optional<double> max_range_m;  // no plot whose measured range exceeds it (m); empty: no limit
 };
 
 // A reference target's independent position reports (SPEC §6): every

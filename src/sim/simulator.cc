@@ -226,11 +226,15 @@ SimulatedRun Simulate(const Problem& problem, int run, const SimulationOptions& 
     long kept = 0;
     for (const PendingPlot& p : pending) kept += p.plot.radar == static_cast<int>(i);
     if (radar.max_range_m) {
-      LOG(INFO) << radar.sensor.id << ": " << out.dropped_beyond_max_range[i] << " of "
-                << kept + out.dropped_beyond_max_range[i] << " plots beyond max_range_m "
-                << FormatDouble(*radar.max_range_m) << " m dropped";
+      // Per run: VLOG, as a Monte Carlo simulates many (radreg simulate logs it).
+      VLOG(1) << radar.sensor.id << ": " << out.dropped_beyond_max_range[i] << " of "
+              << kept + out.dropped_beyond_max_range[i] << " plots beyond max_range_m "
+              << FormatDouble(*radar.max_range_m) << " m dropped";
     }
-    if (kept == 0) LOG(WARNING) << radar.sensor.id << ": no plot (no scan in [0, " << end_s << ") s or all beyond max_range_m)";
+    if (kept == 0) {
+      LOG(WARNING) << radar.sensor.id << ": no plot (no scan in [0, " << end_s
+                   << ") s, or all beyond max_range_m)";
+    }
   }
 
   if (section6) {

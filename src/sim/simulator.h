@@ -35,8 +35,9 @@
 //    whole intervals more (their accelerations drawn after the others);
 //  - a plot whose measured range (the range_m column, after bias and
 //    noise) exceeds the radar's max_range_m is dropped, and counted
-//    (SimulatedRun::dropped_beyond_max_range, and a log line). Its noise
-//    is drawn anyway, so the limit changes no other plot.
+//    (SimulatedRun::dropped_beyond_max_range and a VLOG(1) line; radreg
+//    simulate logs and prints it). Its noise is drawn anyway, so the limit
+//    changes no other plot.
 // The motion of ships and targets is defined at every instant; the grid of
 // its white acceleration is the problem's scan_interval_s (SPEC §5.3), for
 // every radar whatever its own interval.
