@@ -38,7 +38,7 @@ for n in "${names[@]}"; do
   fuzz_env=("${sanitizer_env[@]}")
   replay=0
   case "$n" in
-    plot_log|truth_targets)
+    plot_log|truth_targets|reference)
       dict=tools/fuzz/csv.dict
       fuzz_env=(ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:symbolize=1:poison_heap=0 "${sanitizer_env[1]}")
       replay=1 ;;

@@ -19,7 +19,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   MustNotThrow("ReadTruthTargets of WriteTruthTargets' output", [&] { back = radreg::ReadTruthTargets(copy); });
   if (back.size() != rows.size()) Finding("round trip changed the number of rows");
   for (size_t i = 0; i < rows.size(); ++i) {
-    if (back[i].time_s != rows[i].time_s || back[i].target != rows[i].target || back[i].x_ecef != rows[i].x_ecef) {
+    if (back[i].time_s != rows[i].time_s || back[i].target != rows[i].target || back[i].x_ecef != rows[i].x_ecef ||
+        back[i].radar != rows[i].radar || back[i].true_time_s != rows[i].true_time_s) {
       Finding("round trip changed row " + std::to_string(i));
     }
   }
