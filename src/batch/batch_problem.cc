@@ -12,13 +12,17 @@
 
 namespace radreg {
 
-const char* FormulationName(Formulation f) { return f == Formulation::kMl ? "ml" : "pairwise"; }
+const char* FormulationName(Formulation f) {
+  if (f == Formulation::kTrajectory) return "trajectory";
+  return f == Formulation::kMl ? "ml" : "pairwise";
+}
 const char* ModelName(ModelKind m) { return m == ModelKind::kRotation ? "rotation" : "abcm"; }
 
 Formulation ParseFormulation(const std::string& s) {
   if (s == "ml") return Formulation::kMl;
   if (s == "pairwise") return Formulation::kPairwise;
-  throw InputError("--formulation: expected ml or pairwise, got \"" + s + "\"");
+  if (s == "trajectory") return Formulation::kTrajectory;
+  throw InputError("--formulation: expected ml, pairwise or trajectory, got \"" + s + "\"");
 }
 
 ModelKind ParseModel(const std::string& s) {

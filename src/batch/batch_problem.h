@@ -30,13 +30,15 @@
 #include <Eigen/Core>
 
 #include "batch/plot_geometry.h"
+#include "batch/trajectory_options.h"
 #include "data/sensors.h"
 #include "model/bias.h"
 #include "residuals/target_position.h"
 
 namespace radreg {
 
-enum class Formulation { kMl, kPairwise };
+// kTrajectory: ML with each target's trajectory in time (batch/trajectory_problem.h).
+enum class Formulation { kMl, kPairwise, kTrajectory };
 enum class ModelKind { kRotation, kAbcm };
 enum class LossKind { kNone, kHuber, kCauchy };
 
@@ -68,6 +70,7 @@ struct BatchOptions {
   LossKind loss = LossKind::kNone;
   double loss_scale = 3.0;
   double abcm_max_elevation_deg = kDefaultAbcmMaxElevationDeg;
+  TrajectoryOptions trajectory;  // Formulation::kTrajectory only
 };
 
 class BatchProblem {

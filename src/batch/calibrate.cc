@@ -7,6 +7,7 @@
 #include <glog/logging.h>
 
 #include "batch/information.h"
+#include "batch/trajectory_problem.h"
 #include "model/angles.h"
 
 namespace radreg {
@@ -76,11 +77,65 @@ std::vector<RadarContext> Contexts(const CalibrationData& data, const std::vecto
   return ctx;
 }
 
+void FinishResult(const CalibrationData& data, const BiasInformation& info, CalibrationResult* result);
+
+// The trajectory formulation's part of RunBatch: builds and solves the
+// problem, fills the counts, estimates and parameter space of *res and
+// returns the information.
+BiasInformation RunTrajectory(const CalibrationData& data, const Sensors& sensors,
+                              const BatchOptions& options, bool solve,
+                              const std::vector<BiasVector>& start,
+                              const std::vector<double>& start_time_offsets, CalibrationResult* res) {
+  TrajectoryProblem tp(data, sensors, options, start, start_time_offsets);
+  res->plots_used = tp.plots_used();
+  res->multi_radar_groups = tp.targets_multi_radar();
+  res->single_radar_groups = tp.targets_used() - tp.targets_multi_radar();
+  res->plots_excluded_abcm = tp.plots_excluded_abcm();
+  CalibrationResult::TrajectorySummary ts;
+  ts.interval_s = tp.grid().interval_s();
+  ts.origin_s = tp.grid().origin_s();
+  ts.intervals = tp.grid().intervals();
+  ts.frame_origin = tp.frame_origin();
+  ts.targets = tp.targets_used();
+  ts.targets_multi_radar = tp.targets_multi_radar();
+  ts.targets_skipped = tp.targets_skipped();
+  ts.references_used = tp.references_used();
+  res->trajectory = ts;
+  if (res->plots_excluded_abcm > 0) {
+    res->warnings.push_back(std::to_string(res->plots_excluded_abcm) + " plots above " +
+                            std::to_string(int(options.abcm_max_elevation_deg)) +
+                            "° elevation excluded from the ABCM (its equivalent errors grow as tan ε); "
+                            "the rotation model keeps them");
+  }
+  if (tp.targets_multi_radar() == 0) {
+    res->warnings.push_back(
+        "no target was seen by two radars: relative registration is impossible from these plots "
+        "(the trajectory formulation needs at least one target seen by two radars, at any times)");
+  }
+  if (solve && tp.targets_used() > 0) {
+    const ceres::Solver::Summary summary = tp.Solve();
+    res->solved = true;
+    res->converged = summary.termination_type == ceres::CONVERGENCE;
+    res->termination = summary.message;
+    res->cost = summary.final_cost;
+    res->iterations = static_cast<int>(summary.iterations.size()) - 1;
+    LOG(INFO) << summary.BriefReport();
+  } else if (solve) {
+    res->solved = true;
+    res->termination = "nothing to solve";
+  }
+  res->biases = tp.biases();
+  res->time_offsets_s = tp.time_offsets();
+  res->space = ParameterSpace::Free(data.radar_ids, tp.fixed(), tp.time_offset_free());
+  return tp.Information();
+}
+
 }  // namespace
 
 CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
                            const BatchOptions& options, bool solve,
-                           const std::vector<BiasVector>& start) {
+                           const std::vector<BiasVector>& start,
+                           const std::vector<double>& start_time_offsets) {
   const auto t0 = std::chrono::steady_clock::now();
   CalibrationResult res;
   res.options = options;
@@ -89,6 +144,12 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
   res.plots_total = static_cast<int>(data.plots.size());
   res.sensors_without_plots = data.sensors_without_plots;
   for (int s : data.sensor_index) res.sensors.push_back(sensors.radars[s]);
+  res.time_offsets_s.assign(data.radar_ids.size(), 0.0);
+  if (options.formulation == Formulation::kTrajectory) {
+    FinishResult(data, RunTrajectory(data, sensors, options, solve, start, start_time_offsets, &res), &res);
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  }
 
   BatchProblem bp(data, sensors, options, start);
   res.plots_used = bp.plots_used();
@@ -153,7 +214,16 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
   }
 
   res.space = ParameterSpace::Free(data.radar_ids, bp.fixed());
-  const BiasInformation info = ComputeBiasInformation(bp);
+  FinishResult(data, ComputeBiasInformation(bp), &res);
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+namespace {
+
+// The information-based part of a result, common to every formulation.
+void FinishResult(const CalibrationData& data, const BiasInformation& info, CalibrationResult* result) {
+  CalibrationResult& res = *result;
   const Eigen::MatrixXd h_data = res.space.Restrict(info.data);
   const Eigen::MatrixXd h_prior = res.space.Restrict(info.prior);
   res.posterior = PosteriorCovariance(h_data + h_prior);
@@ -162,7 +232,9 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
   res.observability = AnalyzeObservability(h_data, res.space, Contexts(data, res.coverage));
 
   for (int i = 0; i < res.space.size(); ++i) {
-    const auto& prior_std = res.sensors[res.space.radar[i]].prior_std[res.space.bias[i]];
+    const RadarSensor& sensor = res.sensors[res.space.radar[i]];
+    const auto& prior_std = res.space.bias[i] == kTimeOffset ? sensor.time_offset_prior_std_s
+                                                             : sensor.prior_std[res.space.bias[i]];
     const auto post = res.posterior.Std(i);
     DeterminedBy d;
     if (!post) {
@@ -203,8 +275,8 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
     }
   }
   for (const auto& w : res.warnings) LOG(WARNING) << w;
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return res;
 }
+
+}  // namespace
 
 }  // namespace radreg

@@ -63,6 +63,7 @@ struct CalibrationResult {
   std::vector<std::string> radar_ids;
   std::vector<RadarSensor> sensors;  // per radar (prior, noise, fixed)
   std::vector<BiasVector> biases;    // estimate (or the evaluation point)
+  std::vector<double> time_offsets_s;  // Δt per radar (SPEC §6), s; 0 outside the trajectory formulation
   std::vector<double> mean_range_m;  // r̄ per radar (SPEC §2)
   ParameterSpace space;              // free parameters
   PosteriorCovariance posterior;     // data + prior
@@ -72,15 +73,27 @@ struct CalibrationResult {
   std::vector<RadarCoverage> coverage;
   std::vector<std::string> warnings;
 
+  // Formulation::kTrajectory only (batch/trajectory_problem.h).
+  struct TrajectorySummary {
+    double interval_s = 0.0, origin_s = 0.0;
+    int intervals = 0;
+    Geodetic frame_origin;
+    int targets = 0, targets_multi_radar = 0, targets_skipped = 0, references_used = 0;
+  };
+  std::optional<TrajectorySummary> trajectory;
+
   // Std (internal units) of free parameter i, or nothing if undetermined.
   std::optional<double> Std(int i) const { return posterior.Std(i); }
 };
 
 // solve = false evaluates everything at `start` without solving (observe).
-// `start` holds one block per radar of `data` (internal units).
+// `start` holds one block per radar of `data` (internal units);
+// start_time_offsets the clock offsets Δt per radar (s, trajectory
+// formulation only; empty: the prior means).
 CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
                            const BatchOptions& options, bool solve,
-                           const std::vector<BiasVector>& start);
+                           const std::vector<BiasVector>& start,
+                           const std::vector<double>& start_time_offsets = {});
 
 // The prior means of the radars of `data` (the default start).
 std::vector<BiasVector> PriorMeans(const CalibrationData& data, const Sensors& sensors);

@@ -54,6 +54,37 @@ std::string Explain(bool null, const ParameterSpace& s, const Eigen::VectorXd& y
                     const Eigen::VectorXd& x_internal,
                     const std::vector<std::pair<std::string, double>>& combo,
                     const std::vector<RadarContext>& radars) {
+  // 0. Clock offsets (SPEC §6) moving together: the direction lies (almost)
+  // wholly on the radars' time_offset_s, all of one sign and alike in size.
+  {
+    double share = 0, total2 = 0, lo = 1e300, hi = 0;
+    int count = 0, positive = 0;
+    for (int i = 0; i < s.size(); ++i) {
+      total2 += y[i] * y[i];
+      if (s.bias[i] != kTimeOffset) continue;
+      share += y[i] * y[i];
+      ++count;
+      positive += x_internal[i] > 0;
+      lo = std::min(lo, std::abs(x_internal[i]));
+      hi = std::max(hi, std::abs(x_internal[i]));
+    }
+    if (count >= 2 && share > 0.97 * total2 && (positive == 0 || positive == count) && lo > 0.8 * hi) {
+      std::string ids;
+      for (int i = 0, k = 0; i < s.size(); ++i)
+        if (s.bias[i] == kTimeOffset) ids += (k++ ? ", " : "") + s.names[i];
+      if (null) {
+        return "a clock offset common to all radars (" + ids +
+               " moving together): it only shifts every target trajectory in time, which the "
+               "plots cannot tell from the targets being elsewhere along their tracks; without "
+               "a reference target only the differences of the offsets are determined.";
+      }
+      return "a clock offset common to all radars (" + ids +
+             " moving together) is determined only weakly: it shifts every target trajectory in "
+             "time, and only the trajectory model's assumption that accelerations change at the "
+             "grid times kT tells such a shift apart, not the data; without a reference target "
+             "treat only the differences of the offsets as determined.";
+    }
+  }
   // 1. One parameter alone.
   if (!combo.empty() && std::abs(combo[0].second) > 0.999) {
     return combo[0].first + (null ? " has no effect on the measurements: the data do not "
@@ -65,7 +96,7 @@ std::string Explain(bool null, const ParameterSpace& s, const Eigen::VectorXd& y
   for (int i = 0; i < s.size(); ++i) {
     const double v2 = y[i] * y[i];
     total += v2;
-    if (s.bias[i] == kAzimuth || s.bias[i] >= kYaw) angles += v2;
+    if (s.bias[i] == kAzimuth || (s.bias[i] >= kYaw && s.bias[i] <= kRoll)) angles += v2;
     if (s.bias[i] == kRange || s.bias[i] == kRangeGain || s.bias[i] == kElevation) range_scale += v2;
   }
   // 2. Azimuth against yaw: for each radar involved Δθ and Δϕ move

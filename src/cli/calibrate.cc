@@ -1,5 +1,7 @@
 #include "cli/calibrate.h"
 
+#include <cmath>
+#include <cstdio>
 #include <iostream>
 
 #include <gflags/gflags.h>
@@ -14,8 +16,17 @@
 #include "report/report.h"
 
 DEFINE_string(formulation, "ml",
-              "ml (every plot against a target position per instant; any number of radars) or "
-              "pairwise (the paper's registration equation between simultaneous plots).");
+              "ml (every plot against a target position per instant; any number of radars), "
+              "pairwise (the paper's registration equation between simultaneous plots) or "
+              "trajectory (ML with each target's trajectory in time: radars that do not scan "
+              "together, clock offsets time_offset_s, reference targets; SPEC §6).");
+DEFINE_double(trajectory_interval_s, 0.0,
+              "trajectory: T, the interval on which each target's white acceleration is held "
+              "constant (s). 0: the smallest radar scan interval of the log (per radar the median "
+              "spacing of its stamps). A simulated problem's scan_interval_s makes the model exact.");
+DEFINE_string(fusion_center, "",
+              "trajectory: lat_deg,lon_deg,height_m of the ENU frame the targets' motion noise is "
+              "stated in (SPEC §5.2). Default: the first radar's position at its first plot.");
 DEFINE_string(truth, "", "calibrate: truth.json of a simulated run, to print truth and error in σ.");
 DEFINE_string(at, "", "observe: evaluate at the biases of this truth.json instead of the prior mean.");
 DEFINE_string(rectified, "", "calibrate: write the plots rectified by the estimates to this CSV.");
@@ -39,6 +50,10 @@ void CalibrateOptions::Check() const {
   if (!(batch.loss_scale > 0)) throw UsageError("--loss_scale must be > 0");
   if (!(batch.abcm_max_elevation_deg > 0 && batch.abcm_max_elevation_deg <= 90))
     throw UsageError("--abcm_max_elevation_deg must be in (0, 90]");
+  if (!(batch.trajectory.interval_s >= 0 && std::isfinite(batch.trajectory.interval_s)))
+    throw UsageError("--trajectory_interval_s must be >= 0 (0: derived from the log)");
+  if (batch.formulation == Formulation::kTrajectory && batch.loss != LossKind::kNone)
+    throw UsageError("--loss is not supported with --formulation trajectory yet");
 }
 
 int CalibrateImpl(const CalibrateOptions& options, std::ostream& out) {
@@ -122,6 +137,20 @@ CalibrateOptions FromFlags(bool observe) {
   o.batch.threads = FLAGS_threads;
   o.batch.loss_scale = FLAGS_loss_scale;
   o.batch.abcm_max_elevation_deg = FLAGS_abcm_max_elevation_deg;
+  o.batch.trajectory.interval_s = FLAGS_trajectory_interval_s;
+  if (!FLAGS_fusion_center.empty()) {
+    Geodetic g;
+    char extra = 0;
+    if (std::sscanf(FLAGS_fusion_center.c_str(), "%lf,%lf,%lf%c", &g.lat_deg, &g.lon_deg, &g.height_m,
+                    &extra) != 3 ||
+        !std::isfinite(g.lat_deg) || !std::isfinite(g.lon_deg) || !std::isfinite(g.height_m) ||
+        std::abs(g.lat_deg) > 90.0)
+      throw UsageError("--fusion_center: expected lat_deg,lon_deg,height_m, got \"" + FLAGS_fusion_center + "\"");
+    o.batch.trajectory.frame_origin = g;
+  }
+  const bool trajectory = o.batch.formulation == Formulation::kTrajectory;
+  if (!trajectory && (FLAGS_trajectory_interval_s != 0.0 || !FLAGS_fusion_center.empty()))
+    throw UsageError("--trajectory_interval_s and --fusion_center need --formulation trajectory");
   return o;
 }
 

@@ -69,6 +69,19 @@ Polar<T> MeasureFromEnu(const Vec3<T>& x_enu, const T* bias, const ReportedAttit
           p.elevation + bias[kElevation]};
 }
 
+// MeasureFromEnu with the reported attitude as a scalar of its own (heading,
+// pitch, roll in radians; all zero for a stabilised platform): for a pose
+// interpolated at a time that is itself a parameter (clock offsets, SPEC §6).
+template <typename T>
+Polar<T> MeasureFromEnuAtAttitude(const Vec3<T>& x_enu, const T* bias, const T& heading,
+                                  const T& pitch, const T& roll) {
+  const Vec3<T> x_platform =
+      EnuFromPlatform(heading + bias[kYaw], pitch + bias[kPitch], roll + bias[kRoll]).transpose() * x_enu;
+  const Polar<T> p = PolarFromCartesian(x_platform);
+  return {(T(1.0) + bias[kRangeGain]) * p.range + bias[kRange], p.azimuth + bias[kAzimuth],
+          p.elevation + bias[kElevation]};
+}
+
 // The rotation model: the exact inverse of MeasureFromEnu. `measured` may
 // carry noise samples already subtracted (sigma points).
 template <typename T>

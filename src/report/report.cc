@@ -60,7 +60,7 @@ std::optional<double> ParameterStd(const CalibrationResult& r, int radar, int bi
   if (i < 0) return 0.0;  // fixed: held, no uncertainty from the data
   const auto s = r.posterior.Std(i);
   if (!s) return std::nullopt;
-  return *s * BiasFileScale(bias);
+  return *s * r.space.FileScale(i);
 }
 
 std::optional<double> TruthValue(const ReportContext& c, const std::string& radar, int bias) {
@@ -149,6 +149,15 @@ json ReportToJson(const CalibrationResult& r, const ReportContext& c) {
         }
         est[BiasFullName(r.radar_ids[k], b)] = e;
       }
+      // The clock offset (SPEC §6), where it is estimated or held off zero.
+      const int i = r.space.Find(k, kTimeOffset);
+      const double dt = k < r.time_offsets_s.size() ? r.time_offsets_s[k] : 0.0;
+      if (i >= 0 || dt != 0.0) {
+        json e = {{"value", dt}, {"std", Number(ParameterStd(r, k, kTimeOffset))}};
+        e["determined_by"] = i < 0 ? "fixed" : DeterminedByName(r.determined_by[i]);
+        if (const auto& ps = r.sensors[k].time_offset_prior_std_s; ps && i >= 0) e["prior_std"] = *ps;
+        est[r.radar_ids[k] + "." + kTimeOffsetFileName] = e;
+      }
     }
     j["estimates"] = est;
     json der = json::object();
@@ -160,6 +169,20 @@ json ReportToJson(const CalibrationResult& r, const ReportContext& c) {
     j["derived"] = der;
   }
 
+  if (r.trajectory) {
+    const auto& t = *r.trajectory;
+    j["trajectory"] = {
+        {"model", "constant velocity with white acceleration held constant on intervals [t0 + kT, t0 + (k+1)T) of true time, fusion-centre ENU"},
+        {"interval_s", t.interval_s},
+        {"origin_s", t.origin_s},
+        {"intervals", t.intervals},
+        {"frame_origin", {{"lat_deg", t.frame_origin.lat_deg}, {"lon_deg", t.frame_origin.lon_deg},
+                          {"height_m", t.frame_origin.height_m}}},
+        {"targets", t.targets},
+        {"targets_seen_by_two_radars", t.targets_multi_radar},
+        {"targets_skipped", t.targets_skipped},
+        {"reference_reports_used", t.references_used}};
+  }
   j["parameters"] = r.space.names;
   json cov = json::array();
   for (int i = 0; i < r.space.size(); ++i) {
@@ -233,6 +256,16 @@ std::string FormatReportTable(const CalibrationResult& r, const ReportContext& c
         if (s && *s > 0) o << Fmt(" %+8.2f", (v - *t) / *s);
       }
       o << "\n";
+    }
+    const int i = r.space.Find(k, kTimeOffset);
+    const double dt = k < r.time_offsets_s.size() ? r.time_offsets_s[k] : 0.0;
+    if (i >= 0 || dt != 0.0) {
+      const auto s = ParameterStd(r, k, kTimeOffset);
+      std::snprintf(line, sizeof line, "%-26s %14s %12s %-10s",
+                    (r.radar_ids[k] + "." + kTimeOffsetFileName).c_str(), Fmt("%.6f", dt).c_str(),
+                    s ? Fmt("%.6f", *s).c_str() : "undetermined",
+                    i < 0 ? "fixed" : DeterminedByName(r.determined_by[i]));
+      o << line << "\n";
     }
   }
   for (const Derived& d : DerivedQuantities(r)) {

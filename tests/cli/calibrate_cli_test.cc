@@ -135,7 +135,7 @@ INSTANTIATE_TEST_SUITE_P(
         ErrorCase{"BadModel", "calibrate --plots " + kPlots + " --sensors " + kSensors + " --model euler", 2,
                   "--model: expected rotation or abcm"},
         ErrorCase{"BadFormulation", "calibrate --plots " + kPlots + " --sensors " + kSensors + " --formulation x",
-                  2, "--formulation: expected ml or pairwise"},
+                  2, "--formulation: expected ml, pairwise or trajectory"},
         ErrorCase{"ForeignFlag", "calibrate --plots " + kPlots + " --sensors " + kSensors + " --run 3", 2,
                   "--run is not a flag of 'radreg calibrate'"},
         ErrorCase{"AtIsObserveOnly", "calibrate --plots " + kPlots + " --sensors " + kSensors + " --at " + kTruth,

@@ -1,0 +1,416 @@
+#include "batch/trajectory_problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include <ceres/dynamic_autodiff_cost_function.h>
+#include <ceres/normal_prior.h>
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+#include <glog/logging.h>
+
+#include "io/input_error.h"
+#include "model/angles.h"
+#include "residuals/plot_models.h"
+
+namespace radreg {
+namespace {
+
+template <typename F>
+auto WithModel(ModelKind kind, F&& f) {
+  if (kind == ModelKind::kRotation) return f(RotationModel{});
+  return f(AbcmModel{});
+}
+
+using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+void EvaluateBlock(const ceres::Problem& problem, ceres::ResidualBlockId id,
+                   std::vector<double*>* blocks, std::vector<RowMajor>* jacobians) {
+  blocks->clear();
+  problem.GetParameterBlocksForResidualBlock(id, blocks);
+  const ceres::CostFunction* cost = problem.GetCostFunctionForResidualBlock(id);
+  const int m = cost->num_residuals();
+  jacobians->resize(blocks->size());
+  std::vector<double*> ptrs(blocks->size());
+  for (size_t k = 0; k < blocks->size(); ++k) {
+    (*jacobians)[k].resize(m, cost->parameter_block_sizes()[k]);
+    ptrs[k] = (*jacobians)[k].data();
+  }
+  std::vector<double> residuals(m);
+  CHECK(cost->Evaluate(blocks->data(), residuals.data(), ptrs.data()))
+      << "a residual could not be evaluated";
+}
+
+// (mean of the clock offsets - mean at the start) / kClockGaugeS.
+constexpr double kClockGaugeS = 1.0;
+struct ClockGauge {
+  double start_mean;
+  int n;
+  template <typename T>
+  bool operator()(T const* const* dt, T* residual) const {
+    T sum(0.0);
+    for (int r = 0; r < n; ++r) sum += dt[r][0];
+    residual[0] = (sum / double(n) - start_mean) / kClockGaugeS;
+    return true;
+  }
+};
+
+// Plots closer in time than this are one sample of a radar's track.
+constexpr double kSameStampS = 1e-6;
+
+}  // namespace
+
+double DefaultTrajectoryInterval(const CalibrationData& data) {
+  std::vector<std::vector<double>> stamps(data.radar_ids.size());
+  for (const PlotGeometry& g : data.plots) stamps[g.radar].push_back(g.time_s);
+  double best = 0.0;
+  for (auto& s : stamps) {
+    std::sort(s.begin(), s.end());
+    std::vector<double> d;
+    for (size_t k = 1; k < s.size(); ++k)
+      if (s[k] - s[k - 1] > kSimultaneousWindowS) d.push_back(s[k] - s[k - 1]);
+    if (d.empty()) continue;
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    const double median = d[d.size() / 2];
+    if (best == 0.0 || median < best) best = median;
+  }
+  return best;
+}
+
+TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors& sensors,
+                                     const BatchOptions& options, const std::vector<BiasVector>& start,
+                                     const std::vector<double>& start_time_offsets)
+    : data_(data), options_(options), problem_(std::make_unique<ceres::Problem>()) {
+  if (options.loss != LossKind::kNone)
+    throw InputError("--loss: robust losses are not supported with --formulation trajectory yet");
+  const int num_radars = static_cast<int>(data.radar_ids.size());
+  CHECK_EQ(static_cast<int>(start.size()), num_radars);
+  biases_ = start;
+  fixed_.resize(num_radars);
+  time_offsets_.assign(num_radars, 0.0);
+  time_offset_free_.assign(num_radars, false);
+  double margin = 0.0;
+  for (int r = 0; r < num_radars; ++r) {
+    const RadarSensor& s = sensors.radars[data.sensor_index[r]];
+    fixed_[r] = s.fixed;
+    for (int b = 0; b < kNumBiases; ++b)
+      if (s.fixed[b]) biases_[r][b] = s.prior_mean[b];
+    time_offset_free_[r] = s.time_offset_estimated;
+    time_offsets_[r] = (s.time_offset_estimated && !start_time_offsets.empty())
+                           ? start_time_offsets[r]
+                           : s.time_offset_prior_mean_s;
+    double m = std::abs(s.time_offset_prior_mean_s);
+    if (s.time_offset_estimated)
+      m += s.time_offset_prior_std_s ? 3.0 * *s.time_offset_prior_std_s : 1.0;
+    margin = std::max({margin, m, std::abs(time_offsets_[r])});
+  }
+
+  // The frame: the fusion centre, by default the first radar at its first plot.
+  if (options.trajectory.frame_origin) {
+    frame_origin_ = *options.trajectory.frame_origin;
+  } else {
+    const PlotGeometry* first = nullptr;
+    for (const PlotGeometry& g : data.plots)
+      if (g.radar == 0 && (first == nullptr || g.time_s < first->time_s)) first = &g;
+    if (first) frame_origin_ = GeodeticFromEcef(first->radar_ecef);
+  }
+  const LocalEnuFrame enu(frame_origin_);
+  frame_.origin_ecef = enu.origin_ecef();
+  frame_.ecef_from_enu = enu.ecef_from_enu();
+
+  // The grid.
+  const double interval = options.trajectory.interval_s > 0.0 ? options.trajectory.interval_s
+                                                              : DefaultTrajectoryInterval(data);
+  if (!(interval > 0.0)) {
+    throw InputError(
+        "--trajectory_interval_s: no radar has plots at two times, so the interval of the "
+        "trajectory model cannot be derived from the log: give it");
+  }
+  double t_min = 1e300, t_max = -1e300;
+  for (const PlotGeometry& g : data.plots) t_min = std::min(t_min, g.time_s), t_max = std::max(t_max, g.time_s);
+  for (const ReferencePoint& ref : options.trajectory.reference)
+    t_min = std::min(t_min, ref.time_s), t_max = std::max(t_max, ref.time_s);
+  if (t_min > t_max) t_min = t_max = 0.0;
+  const double k0 = std::floor((t_min - margin) / interval);
+  const double k1 = std::ceil((t_max + margin) / interval);
+  grid_ = WhiteAccelerationGrid(k0 * interval, interval, std::max(1, static_cast<int>(k1 - k0)));
+
+  // Each radar's track from its own plots.
+  {
+    std::vector<std::vector<int>> by_radar(num_radars);
+    for (size_t i = 0; i < data.plots.size(); ++i) by_radar[data.plots[i].radar].push_back(static_cast<int>(i));
+    for (int r = 0; r < num_radars; ++r) {
+      auto& v = by_radar[r];
+      std::stable_sort(v.begin(), v.end(),
+                       [&](int a, int b) { return data.plots[a].time_s < data.plots[b].time_s; });
+      std::vector<RadarTrack::Sample> samples;
+      for (int i : v) {
+        const PlotGeometry& g = data.plots[i];
+        if (!samples.empty() && g.time_s - samples.back().time_s <= kSameStampS) continue;
+        RadarTrack::Sample s;
+        s.time_s = g.time_s;
+        s.ecef_relative = g.radar_ecef - frame_.origin_ecef;
+        // The Up column of T(L, λ) is (cos L cos λ, cos L sin λ, sin L).
+        s.lat_rad = std::asin(std::clamp(g.ecef_from_enu(2, 2), -1.0, 1.0));
+        s.lon_rad = std::atan2(g.ecef_from_enu(1, 2), g.ecef_from_enu(0, 2));
+        s.heading = g.attitude.heading;
+        s.pitch = g.attitude.pitch;
+        s.roll = g.attitude.roll;
+        samples.push_back(s);
+      }
+      tracks_.emplace_back(samples);
+    }
+  }
+
+  for (int r = 0; r < num_radars; ++r) {
+    problem_->AddParameterBlock(biases_[r].data(), kNumBiases);
+    problem_->AddParameterBlock(&time_offsets_[r], 1);
+    column_of_block_[biases_[r].data()] = kNumBiases * r;
+    column_of_block_[&time_offsets_[r]] = kNumBiases * num_radars + r;
+  }
+
+  // Targets.
+  std::vector<std::vector<int>> by_target(data.target_ids.size());
+  const double abcm_limit = DegToRad(options.abcm_max_elevation_deg);
+  for (size_t i = 0; i < data.plots.size(); ++i) {
+    const PlotGeometry& g = data.plots[i];
+    if (options.model == ModelKind::kAbcm && !AbcmUsable(g.abcm, abcm_limit)) {
+      ++plots_excluded_abcm_;
+      continue;
+    }
+    by_target[g.target].push_back(static_cast<int>(i));
+  }
+  std::vector<int> eligible;
+  for (size_t t = 0; t < by_target.size(); ++t) {
+    double lo = 1e300, hi = -1e300;
+    for (int i : by_target[t]) lo = std::min(lo, data.plots[i].time_s), hi = std::max(hi, data.plots[i].time_s);
+    if (!by_target[t].empty() && hi - lo > kSameStampS) {
+      eligible.push_back(static_cast<int>(t));
+    } else if (!by_target[t].empty()) {
+      ++targets_skipped_;
+    }
+  }
+  for (const ReferencePoint& ref : options.trajectory.reference) {
+    if (ref.target < 0 || ref.target >= static_cast<int>(data.target_ids.size()))
+      throw InputError("reference report for a target that has no plots (line " + std::to_string(ref.line) + ")");
+  }
+  targets_.reserve(eligible.size());
+  for (int t : eligible) {
+    targets_.emplace_back();
+    TargetModel& m = targets_.back();
+    m.target = t;
+    const std::string& id = data.target_ids[t];
+    auto it = sensors.target_motion.find(id);
+    if (it == sensors.target_motion.end()) it = sensors.target_motion.find("default");
+    if (it != sensors.target_motion.end()) {
+      for (int a = 0; a < 3; ++a) m.sigma[a] = it->second.accel_noise_mps2[a];
+    } else {
+      m.sigma.setConstant(kDefaultTrajectoryAccelNoiseMps2);
+    }
+    // Start: a straight line fitted to the positions the plots imply at the
+    // starting biases and clock offsets.
+    const std::vector<int>& plots = by_target[t];
+    double s0 = 0, s1 = 0, s2 = 0;
+    Eigen::Vector3d y0 = Eigen::Vector3d::Zero(), y1 = Eigen::Vector3d::Zero();
+    std::map<int, int> radars_seen;
+    for (int i : plots) {
+      const PlotGeometry& g = data.plots[i];
+      ++radars_seen[g.radar];
+      const Eigen::Vector3d rel = WithModel(options.model, [&](auto model) -> Eigen::Vector3d {
+        return PlotEcefRelative<decltype(model)>(g, biases_[g.radar].data(), frame_.origin_ecef);
+      });
+      const Eigen::Vector3d x = frame_.ecef_from_enu.transpose() * rel;
+      const double s = g.time_s - time_offsets_[g.radar] - grid_.origin_s();
+      s0 += 1, s1 += s, s2 += s * s;
+      y0 += x, y1 += s * x;
+    }
+    const double det = s0 * s2 - s1 * s1;
+    const Eigen::Vector3d v = det > 0 ? Eigen::Vector3d((s0 * y1 - s1 * y0) / det) : Eigen::Vector3d::Zero();
+    m.anchor_enu = (y0 - s1 * v) / s0;
+    if (radars_seen.size() >= 2) ++targets_multi_radar_;
+    m.block.assign(grid_.block_size(), 0.0);
+    for (int a = 0; a < 3; ++a) m.block[3 + a] = v[a];
+    double* block = m.block.data();
+    problem_->AddParameterBlock(block, grid_.block_size());
+    for (int i : plots) {
+      const PlotGeometry& g = data.plots[i];
+      ceres::CostFunction* cost = WithModel(options.model, [&](auto model) -> ceres::CostFunction* {
+        return new TrajectoryPlotCost<decltype(model)>(g, &tracks_[g.radar], frame_, m.anchor_enu, grid_);
+      });
+      m.residuals.push_back(problem_->AddResidualBlock(cost, nullptr, biases_[g.radar].data(),
+                                                       &time_offsets_[g.radar], block));
+      ++plots_used_;
+    }
+    auto* prior = new TrajectoryMotionPrior(grid_, m.sigma);
+    if (prior->empty()) {
+      delete prior;
+    } else {
+      m.residuals.push_back(problem_->AddResidualBlock(prior, nullptr, block));
+    }
+    for (const ReferencePoint& ref : options.trajectory.reference) {
+      if (ref.target != t) continue;
+      m.residuals.push_back(problem_->AddResidualBlock(
+          new ReferenceResidual(ref, frame_, m.anchor_enu, grid_), nullptr, block));
+      ++references_used_;
+    }
+    std::vector<int> held;
+    for (int c = 0; c < grid_.block_size(); ++c) {
+      const bool is_held = c >= 6 && !(m.sigma[(c - 6) % 3] > 0.0);
+      (is_held ? held : m.free_columns).push_back(c);
+    }
+    if (!held.empty()) problem_->SetManifold(block, new ceres::SubsetManifold(grid_.block_size(), held));
+  }
+
+  // Priors and held parameters.
+  for (int r = 0; r < num_radars; ++r) {
+    const RadarSensor& s = sensors.radars[data.sensor_index[r]];
+    ceres::Matrix a = ceres::Matrix::Zero(kNumBiases, kNumBiases);
+    ceres::Vector mean(kNumBiases);
+    bool any = false;
+    for (int b = 0; b < kNumBiases; ++b) {
+      mean[b] = s.prior_mean[b];
+      if (!s.fixed[b] && s.prior_std[b]) {
+        a(b, b) = 1.0 / *s.prior_std[b];
+        any = true;
+      }
+    }
+    if (any) {
+      prior_blocks_.push_back(
+          problem_->AddResidualBlock(new ceres::NormalPrior(a, mean), nullptr, biases_[r].data()));
+    }
+    std::vector<int> constant;
+    for (int b = 0; b < kNumBiases; ++b)
+      if (fixed_[r][b]) constant.push_back(b);
+    if (static_cast<int>(constant.size()) == kNumBiases) {
+      problem_->SetParameterBlockConstant(biases_[r].data());
+    } else if (!constant.empty()) {
+      problem_->SetManifold(biases_[r].data(), new ceres::SubsetManifold(kNumBiases, constant));
+    }
+    if (!time_offset_free_[r]) {
+      problem_->SetParameterBlockConstant(&time_offsets_[r]);
+    } else if (s.time_offset_prior_std_s) {
+      ceres::Matrix at(1, 1);
+      at(0, 0) = 1.0 / *s.time_offset_prior_std_s;
+      ceres::Vector mt(1);
+      mt[0] = s.time_offset_prior_mean_s;
+      prior_blocks_.push_back(
+          problem_->AddResidualBlock(new ceres::NormalPrior(at, mt), nullptr, &time_offsets_[r]));
+    }
+  }
+  // Gauge: with every clock offset free, none with a prior and no reference
+  // report, an offset common to all radars only shifts the trajectories in
+  // time (exactly so for targets at constant velocity): a null direction of
+  // the solve, on which the reduced system's Cholesky factorisation fails
+  // once the damping vanishes. The solve holds the offsets' mean near its
+  // start by a residual (mean - start mean) / kClockGaugeS, which is not
+  // information and is left out of Information(): the report still shows
+  // the common offset as undetermined (or weak) and says why.
+  bool gauge = num_radars >= 2 && options.trajectory.reference.empty();
+  for (int r = 0; r < num_radars; ++r) {
+    const RadarSensor& s = sensors.radars[data.sensor_index[r]];
+    if (!time_offset_free_[r] || s.time_offset_prior_std_s) gauge = false;
+  }
+  if (gauge) {
+    double mean = 0.0;
+    for (double t : time_offsets_) mean += t / num_radars;
+    std::vector<double*> blocks;
+    for (double& t : time_offsets_) blocks.push_back(&t);
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<ClockGauge>(new ClockGauge{mean, num_radars});
+    for (int r = 0; r < num_radars; ++r) cost->AddParameterBlock(1);
+    cost->SetNumResiduals(1);
+    problem_->AddResidualBlock(cost, nullptr, blocks);
+  }
+  LOG(INFO) << "trajectory model: " << targets_.size() << " targets, T = " << grid_.interval_s()
+            << " s, " << grid_.intervals() << " intervals from " << grid_.origin_s() << " s, "
+            << plots_used_ << " plots, " << references_used_ << " reference reports";
+}
+
+ceres::Solver::Summary TrajectoryProblem::Solve() {
+  ceres::Solver::Options o;
+  o.max_num_iterations = options_.max_iterations;
+  o.num_threads = options_.threads;
+  o.function_tolerance = options_.tolerance;
+  o.gradient_tolerance = options_.tolerance;
+  o.parameter_tolerance = options_.tolerance;
+  o.logging_type = ceres::SILENT;
+  if (!targets_.empty()) {
+    o.linear_solver_type = ceres::DENSE_SCHUR;
+    auto* ordering = new ceres::ParameterBlockOrdering;
+    for (auto& t : targets_) ordering->AddElementToGroup(t.block.data(), 0);
+    for (size_t r = 0; r < biases_.size(); ++r) {
+      ordering->AddElementToGroup(biases_[r].data(), 1);
+      ordering->AddElementToGroup(&time_offsets_[r], 1);
+    }
+    o.linear_solver_ordering.reset(ordering);
+  } else {
+    o.linear_solver_type = ceres::DENSE_QR;
+  }
+  ceres::Solver::Summary summary;
+  ceres::Solve(o, problem_.get(), &summary);
+  VLOG(1) << summary.FullReport();
+  return summary;
+}
+
+BiasInformation TrajectoryProblem::Information() const {
+  const int num_radars = static_cast<int>(biases_.size());
+  const int n = (kNumBiases + 1) * num_radars;
+  BiasInformation info;
+  info.data = Eigen::MatrixXd::Zero(n, n);
+  info.prior = Eigen::MatrixXd::Zero(n, n);
+  std::vector<double*> blocks;
+  std::vector<RowMajor> jac;
+  for (const TargetModel& m : targets_) {
+    const int nf = static_cast<int>(m.free_columns.size());
+    Eigen::MatrixXd hxx = Eigen::MatrixXd::Zero(nf, nf);
+    Eigen::MatrixXd hxb = Eigen::MatrixXd::Zero(nf, n);
+    for (ceres::ResidualBlockId id : m.residuals) {
+      EvaluateBlock(*problem_, id, &blocks, &jac);
+      const int rows = static_cast<int>(jac[0].rows());
+      Eigen::MatrixXd jb = Eigen::MatrixXd::Zero(rows, n);
+      Eigen::MatrixXd jx(rows, nf);
+      bool any_bias = false;
+      for (size_t p = 0; p < blocks.size(); ++p) {
+        const auto it = column_of_block_.find(blocks[p]);
+        if (it != column_of_block_.end()) {
+          jb.middleCols(it->second, jac[p].cols()) += jac[p];
+          any_bias = true;
+        } else {
+          for (int c = 0; c < nf; ++c) jx.col(c) = jac[p].col(m.free_columns[c]);
+        }
+      }
+      hxx.noalias() += jx.transpose() * jx;
+      if (any_bias) {
+        info.data.noalias() += jb.transpose() * jb;
+        hxb.noalias() += jx.transpose() * jb;
+      }
+    }
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(hxx);
+    if (ldlt.info() == Eigen::Success && ldlt.isPositive() && ldlt.vectorD().minCoeff() > 0.0) {
+      info.data.noalias() -= hxb.transpose() * ldlt.solve(hxb);
+    } else {
+      info.data.noalias() -= hxb.transpose() * hxx.completeOrthogonalDecomposition().pseudoInverse() * hxb;
+    }
+  }
+  info.data = 0.5 * (info.data + info.data.transpose()).eval();
+  for (ceres::ResidualBlockId id : prior_blocks_) {
+    EvaluateBlock(*problem_, id, &blocks, &jac);
+    const int c = column_of_block_.at(blocks[0]);
+    const int k = static_cast<int>(jac[0].cols());
+    info.prior.block(c, c, k, k) += jac[0].transpose() * jac[0];
+  }
+  return info;
+}
+
+bool TrajectoryProblem::TargetEcef(int target, double t, Eigen::Vector3d* ecef) const {
+  for (const TargetModel& m : targets_) {
+    if (m.target != target) continue;
+    Eigen::Vector3d p;
+    grid_.Evaluate(m.block.data(), t, &p, nullptr);
+    *ecef = frame_.origin_ecef + frame_.ecef_from_enu * (m.anchor_enu + p);
+    return true;
+  }
+  return false;
+}
+
+}  // namespace radreg

@@ -1,0 +1,287 @@
+// The trajectory formulation (SPEC §6): the exact white-acceleration
+// trajectory model, the radar-track interpolant, the chained Jacobian, and
+// end-to-end calibrations of asynchronous radars with clock offsets and
+// reference targets.
+#include "batch/trajectory_problem.h"
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include <ceres/dynamic_autodiff_cost_function.h>
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "batch/calibrate.h"
+#include "batch/trajectory_test_support.h"
+#include "model/angles.h"
+#include "residuals/trajectory.h"
+#include "residuals/trajectory_residual.h"
+
+namespace radreg {
+namespace {
+
+using testing::AsyncRun;
+using testing::AsyncSpec;
+using testing::LoadTestProblem;
+using testing::ReferenceReports;
+using testing::SimulateAsync;
+
+// The grid written in the simulator's parameters reproduces its track.
+TEST(WhiteAccelerationGrid, ReproducesTheSimulatorsTrack) {
+  GaussianGenerator noise(7);
+  const WhiteAccelerationTrack track(Eigen::Vector3d(6e4, 5e4, 5e3), Eigen::Vector3d(-150, 20, 1),
+                                     Eigen::Vector3d(1, 1, 0.1), 5.0, 20, &noise);
+  const WhiteAccelerationGrid grid(0.0, 5.0, 20);
+  std::vector<double> block(grid.block_size(), 0.0);
+  const Eigen::Vector3d v0 = track.VelocityAt(0.0);
+  for (int a = 0; a < 3; ++a) {
+    block[a] = track.PositionAt(0.0)[a];
+    block[3 + a] = v0[a];
+  }
+  for (int k = 0; k < 20; ++k)
+    for (int a = 0; a < 3; ++a) block[WhiteAccelerationGrid::AccelerationIndex(k) + a] = track.accelerations()[k][a];
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 100.0);
+  for (int n = 0; n < 200; ++n) {
+    const double t = n < 21 ? 5.0 * n : u(rng);
+    Eigen::Vector3d p, v;
+    grid.Evaluate(block.data(), t, &p, &v);
+    EXPECT_LT((p - track.PositionAt(t)).norm(), 1e-9) << t;
+    EXPECT_LT((v - track.VelocityAt(t)).norm(), 1e-11) << t;
+    // The templated position (tests' autodiff reference) agrees.
+    EXPECT_LT((grid.Position(block.data(), t) - p).norm(), 1e-9) << t;
+  }
+}
+
+// The Hermite interpolant reproduces the samples, is exact for quadratic
+// motion on an irregular grid and is C¹.
+TEST(RadarTrack, ExactForQuadraticMotionAndContinuous) {
+  std::vector<RadarTrack::Sample> samples;
+  auto f = [](double t) { return Eigen::Vector3d(3 + 10 * t + 0.05 * t * t, -2 * t - 0.02 * t * t, 0.5); };
+  const double times[] = {0.0, 4.8, 9.1, 15.0, 19.2, 24.0, 30.5};
+  for (double t : times) {
+    RadarTrack::Sample s;
+    s.time_s = t;
+    s.ecef_relative = f(t);
+    s.lat_rad = 0.7 + 1e-6 * t;
+    s.lon_rad = 2.0 - 1e-6 * t;
+    samples.push_back(s);
+  }
+  const RadarTrack track(samples);
+  for (double t = -1.0; t <= 31.0; t += 0.37) {
+    Vec3<double> x;
+    Mat3<double> r;
+    double att[3];
+    track.At(t, &x, &r, att);
+    if (t >= 0.0 && t <= 30.5) {
+      EXPECT_LT((x - f(t)).norm(), 1e-9) << t;
+    }
+  }
+  // C¹ across a node: one-sided derivatives by Jets agree.
+  using J = ceres::Jet<double, 1>;
+  for (double node : {4.8, 9.1, 24.0}) {
+    Vec3<J> a, b;
+    Mat3<J> r;
+    J att[3];
+    track.At(J(node - 1e-9, 0), &a, &r, att);
+    track.At(J(node + 1e-9, 0), &b, &r, att);
+    EXPECT_NEAR(a[0].v[0], b[0].v[0], 1e-6);
+  }
+}
+
+// The plot residual's chained Jacobian (autodiff over [β, Δt, p], the
+// trajectory map analytic) equals full automatic differentiation through
+// the trajectory, on swaying (unstabilised) platforms with clock offsets.
+TEST(TrajectoryPlotCost, JacobianMatchesFullAutoDiff) {
+  Problem p = LoadTestProblem("chen2012_sway.json");
+  p.scans = 12;
+  const AsyncSpec spec{{4.8, 6.0}, {0.0, 1.3}, {0.25, -0.2}};
+  const AsyncRun run = SimulateAsync(p, spec, true, true);
+  Sensors s = p.ToSensors();
+  for (auto& r : s.radars) r.time_offset_estimated = true;
+  const CalibrationData data = PrepareCalibrationData(run.plots, s);
+  BatchOptions o;
+  o.formulation = Formulation::kTrajectory;
+  o.trajectory.interval_s = p.scan_interval_s;
+  std::vector<BiasVector> start;
+  for (const auto& r : p.radars) start.push_back(r.bias);
+  TrajectoryProblem tp(data, s, o, start, {0.1, -0.1});
+  const auto& target = tp.targets()[0];
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> z(0.0, 1.0);
+  std::vector<double> block = target.block;
+  for (double& b : block) b += 0.1 * z(rng);
+  for (size_t m = 0; m < data.plots.size(); m += 2) {
+    const PlotGeometry& g = data.plots[m];
+    if (g.target != target.target) continue;
+    TrajectoryPlotCost<RotationModel> chained(g, &tp.track(g.radar), tp.frame(), target.anchor_enu, tp.grid());
+    auto* full_functor = new TrajectoryPlotFullAutoDiff<RotationModel>(g, &tp.track(g.radar), tp.frame(),
+                                                                       target.anchor_enu, tp.grid());
+    ceres::DynamicAutoDiffCostFunction<TrajectoryPlotFullAutoDiff<RotationModel>, 8> full(full_functor);
+    full.AddParameterBlock(kNumBiases);
+    full.AddParameterBlock(1);
+    full.AddParameterBlock(tp.grid().block_size());
+    full.SetNumResiduals(3);
+    const double dt = g.radar == 0 ? 0.31 : -0.17;
+    const double* params[3] = {start[g.radar].data(), &dt, block.data()};
+    const int nb = tp.grid().block_size();
+    std::vector<double> ja1(3 * kNumBiases), jb1(3), jc1(3 * nb), ja2(3 * kNumBiases), jb2(3), jc2(3 * nb);
+    double* j1[3] = {ja1.data(), jb1.data(), jc1.data()};
+    double* j2[3] = {ja2.data(), jb2.data(), jc2.data()};
+    double r1[3], r2[3];
+    ASSERT_TRUE(chained.Evaluate(params, r1, j1));
+    ASSERT_TRUE(full.Evaluate(params, r2, j2));
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(r1[k], r2[k], 1e-9 * (1 + std::abs(r2[k])));
+    auto close = [](const std::vector<double>& a, const std::vector<double>& b, const char* what) {
+      double scale = 0;
+      for (double v : b) scale = std::max(scale, std::abs(v));
+      for (size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-9 * scale) << what << " " << i;
+    };
+    close(ja1, ja2, "bias");
+    close(jb1, jb2, "time offset");
+    close(jc1, jc2, "trajectory");
+  }
+}
+
+
+// chen2012 shortened to `scans` scans with a second target, the radars
+// scanning every 4.8 s and 6 s (R2 1.3 s after R1) with clock offsets of
+// +0.2 s and -0.15 s.
+Problem AsyncProblem(int scans) {
+  Problem p = LoadTestProblem("chen2012.json");
+  p.scans = scans;
+  ProblemTarget t2;
+  t2.id = "T2";
+  t2.enu_state = {20000, 120, -40000, 80, 8000, 0};
+  t2.accel_noise_mps2 = {1, 1, 0.1};
+  p.targets.push_back(t2);
+  return p;
+}
+const AsyncSpec kAsync{{4.8, 6.0}, {0.0, 1.3}, {0.2, -0.15}};
+
+// Sensors without priors, the named biases held at the truth, every clock
+// offset free (no prior information).
+Sensors Unconstrained(const Problem& p, const std::vector<int>& fixed) {
+  Sensors s = p.ToSensors();
+  for (size_t r = 0; r < s.radars.size(); ++r) {
+    RadarSensor& rs = s.radars[r];
+    rs.prior_std.fill(std::nullopt);
+    rs.prior_mean.fill(0.0);
+    rs.fixed.fill(false);
+    for (int b : fixed) {
+      rs.fixed[b] = true;
+      rs.prior_mean[b] = p.radars[r].bias[b];
+    }
+    rs.time_offset_estimated = true;
+    rs.time_offset_prior_std_s.reset();
+  }
+  return s;
+}
+
+[[maybe_unused]] std::vector<BiasVector> Truth(const Problem& p) {
+  std::vector<BiasVector> t;
+  for (const auto& r : p.radars) t.push_back(r.bias);
+  return t;
+}
+
+BatchOptions TrajectoryOptionsFor(const Problem& p) {
+  BatchOptions o;
+  o.formulation = Formulation::kTrajectory;
+  o.trajectory.interval_s = p.scan_interval_s;
+  o.trajectory.frame_origin = p.fusion_center;
+  return o;
+}
+
+void PrintObservability(const char* what, const CalibrationResult& r) {
+  std::printf("%s: rank %d of %d\n", what, r.observability.rank, r.observability.parameters);
+  for (const auto& d : r.observability.null_space) std::printf("  null %.2e: %s\n", d.relative, d.explanation.c_str());
+  for (const auto& d : r.observability.weak) std::printf("  weak %.2e: %s\n", d.relative, d.explanation.c_str());
+  for (int i = 0; i < r.space.size(); ++i) {
+    const auto s = r.Std(i);
+    std::printf("  %-22s %14.8g  std %s\n", r.space.names[i].c_str(),
+                r.space.bias[i] == kTimeOffset ? r.time_offsets_s[r.space.radar[i]]
+                                               : r.biases[r.space.radar[i]][r.space.bias[i]] * r.space.FileScale(i),
+                s ? std::to_string(*s * r.space.FileScale(i)).c_str() : "null");
+  }
+}
+
+// The recovery check of a noise-free run: every free bias within
+// `relative` of its truth (an absolute floor for zero truths), the
+// difference of the clock offsets within `dt_tol` s.
+// With sigmas > 0 the bound on each bias is that many of its std instead.
+void ExpectRecovered(const Problem& p, const CalibrationResult& r, double relative, double dt_tol,
+                     double sigmas = 0.0) {
+  for (int i = 0; i < r.space.size(); ++i) {
+    const int k = r.space.radar[i], b = r.space.bias[i];
+    if (b == kTimeOffset) continue;
+    const double truth = p.radars[k].bias[b];
+    const double tol = sigmas > 0 ? sigmas * r.Std(i).value_or(0.0)
+                                  : relative * std::max(std::abs(truth), 1e-3);
+    EXPECT_NEAR(r.biases[k][b], truth, tol) << r.space.names[i];
+  }
+  EXPECT_NEAR(r.time_offsets_s[1] - r.time_offsets_s[0], kAsync.time_offset_s[1] - kAsync.time_offset_s[0],
+              dt_tol);
+}
+
+bool HasExplanation(const std::vector<NamedDirection>& v, const std::string& words) {
+  for (const auto& d : v)
+    if (d.explanation.find(words) != std::string::npos) return true;
+  return false;
+}
+
+// Noise-free asynchronous data, targets at constant velocity (the motion
+// prior is then unbiased): the exact model recovers every free bias and the
+// difference of the clock offsets from zero to 1e-5 relative (measured:
+// 1.5e-6 relative on the gain and elevation offsets, the range-scale trade
+// being weak, σ/σmax 6e-3; 1e-9 s on the offsets); the common clock offset
+// is the one null direction and is named.
+TEST(Trajectory, NoiseFreeAsynchronousRecovery) {
+  const Problem p = AsyncProblem(60);
+  const AsyncRun run = SimulateAsync(p, kAsync, false, false);
+  const Sensors s = Unconstrained(p, {kYaw, kPitch, kRoll});
+  const CalibrationData data = PrepareCalibrationData(run.plots, s);
+  BatchOptions o = TrajectoryOptionsFor(p);
+  const CalibrationResult r = RunBatch(data, s, o, true,
+                                       std::vector<BiasVector>(2, BiasVector{}), {0.0, 0.0});
+  PrintObservability("noise-free, constant velocity", r);
+  std::printf("cost %.3g, %d iterations, %.2f s\n", r.cost, r.iterations, r.seconds);
+  ASSERT_TRUE(r.converged) << r.termination;
+  ExpectRecovered(p, r, 1e-5, 1e-6);
+  EXPECT_EQ(r.observability.parameters, 10);
+  EXPECT_EQ(r.observability.rank, 9);
+  ASSERT_EQ(r.observability.null_space.size(), 1u);
+  EXPECT_TRUE(HasExplanation(r.observability.null_space, "clock offset common to all radars"));
+  // Each offset alone is undetermined (null std), their difference is.
+  EXPECT_FALSE(r.Std(r.space.Find(0, kTimeOffset)).has_value());
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(r.space.size());
+  c[r.space.Find(1, kTimeOffset)] = 1.0;
+  c[r.space.Find(0, kTimeOffset)] = -1.0;
+  EXPECT_TRUE(r.posterior.Std(c).has_value());
+}
+
+// Manoeuvring targets and ships (process noise on), no measurement noise,
+// the motion prior made negligible (σ × 1e3): the data determine the
+// accelerations; what remains is the radar-track interpolation at τ =
+// stamp - Δt across the ships' acceleration jumps (a few cm) and the prior's
+// residual shrinkage. Measured: 0.28 m on Δr (5e-4 σ), 1.3e-3 s on the
+// offsets' difference, 1.1e-3 σ on Δθ; bounds 5e-3 σ and 5e-3 s. (With the ships at
+// constant velocity: 8e-3 m, 6e-5 s.)
+TEST(Trajectory, NoiseFreeManoeuvringRecovery) {
+  const Problem p = AsyncProblem(60);
+  const AsyncRun run = SimulateAsync(p, kAsync, false, true);
+  Sensors s = Unconstrained(p, {kYaw, kPitch, kRoll});
+  for (auto& [id, m] : s.target_motion)
+    for (double& v : m.accel_noise_mps2) v *= 1e3;
+  const CalibrationData data = PrepareCalibrationData(run.plots, s);
+  const CalibrationResult r = RunBatch(data, s, TrajectoryOptionsFor(p), true,
+                                       std::vector<BiasVector>(2, BiasVector{}), {0.0, 0.0});
+  PrintObservability("noise-free, manoeuvring", r);
+  std::printf("cost %.3g, %d iterations, %.2f s\n", r.cost, r.iterations, r.seconds);
+  ASSERT_TRUE(r.converged) << r.termination;
+  ExpectRecovered(p, r, 0.0, 5e-3, 5e-3);
+}
+
+}  // namespace
+}  // namespace radreg
