@@ -9,8 +9,10 @@
 
 #include "cli/command.h"
 #include "cli/common_flags.h"
+#include "geodesy/geodesy.h"
 #include "io/input_error.h"
 #include "io/plot_log.h"
+#include "io/reference_io.h"
 #include "io/sensors_io.h"
 #include "io/truth_io.h"
 #include "report/report.h"
@@ -24,6 +26,9 @@ DEFINE_double(trajectory_interval_s, 0.0,
               "trajectory: T, the interval on which each target's white acceleration is held "
               "constant (s). 0: the smallest radar scan interval of the log (per radar the median "
               "spacing of its stamps). A simulated problem's scan_interval_s makes the model exact.");
+DEFINE_string(reference, "",
+              "trajectory: reference.csv (SPEC §6) of reference targets (ADS-B, AIS, GNSS): each "
+              "report ties its target's trajectory at that true time to the reported position.");
 DEFINE_string(fusion_center, "",
               "trajectory: lat_deg,lon_deg,height_m of the ENU frame the targets' motion noise is "
               "stated in (SPEC §5.2). Default: the first radar's position at its first plot.");
@@ -41,6 +46,29 @@ DEFINE_double(abcm_max_elevation_deg, radreg::kDefaultAbcmMaxElevationDeg,
 
 namespace radreg {
 
+std::vector<ReferencePoint> ReferencePoints(const ReferenceLog& log, const CalibrationData& data) {
+  std::vector<ReferencePoint> out;
+  for (const ReferenceReport& r : log.reports) {
+    ReferencePoint p;
+    p.target = -1;
+    for (size_t t = 0; t < data.target_ids.size(); ++t)
+      if (data.target_ids[t] == r.target) p.target = static_cast<int>(t);
+    if (p.target < 0) {
+      throw InputError(InputErrorMessage(log.source, r.line, "target",
+                                         "reference target \"" + r.target + "\" has no plots in " +
+                                             data.plots_source));
+    }
+    p.time_s = r.time_s;
+    p.ecef = EcefFromGeodetic(r.position);
+    p.ecef_from_enu = EcefFromEnuRotation(r.position);
+    p.sigma_horizontal_m = r.sigma_horizontal_m;
+    p.sigma_vertical_m = r.sigma_vertical_m;
+    p.line = r.line;
+    out.push_back(p);
+  }
+  return out;
+}
+
 void CalibrateOptions::Check() const {
   RequireFlag("plots", plots_path);
   RequireFlag("sensors", sensors_path);
@@ -52,6 +80,8 @@ void CalibrateOptions::Check() const {
     throw UsageError("--abcm_max_elevation_deg must be in (0, 90]");
   if (!(batch.trajectory.interval_s >= 0 && std::isfinite(batch.trajectory.interval_s)))
     throw UsageError("--trajectory_interval_s must be >= 0 (0: derived from the log)");
+  if (!reference_path.empty() && batch.formulation != Formulation::kTrajectory)
+    throw UsageError("--reference needs --formulation trajectory");
   if (batch.formulation == Formulation::kTrajectory && batch.loss != LossKind::kNone)
     throw UsageError("--loss is not supported with --formulation trajectory yet");
 }
@@ -63,10 +93,19 @@ int CalibrateImpl(const CalibrateOptions& options, std::ostream& out) {
   ReportContext context{options.plots_path, options.sensors_path, std::nullopt};
   if (!options.truth_path.empty()) context.truth = ReadTruth(options.truth_path);
   const CalibrationData data = PrepareCalibrationData(log, sensors);
+  CalibrateOptions with_reference;
+  const BatchOptions* batch = &options.batch;
+  if (!options.reference_path.empty()) {
+    with_reference = options;
+    with_reference.batch.trajectory.reference =
+        ReferencePoints(ReadReferenceLog(options.reference_path), data);
+    batch = &with_reference.batch;
+  }
   LOG(INFO) << data.plots.size() << " plots of " << data.radar_ids.size() << " radars, "
             << data.groups.size() << " (target, instant) groups";
 
   std::vector<BiasVector> start = PriorMeans(data, sensors);
+  std::vector<double> start_time_offsets;
   if (options.observe && context.truth) {
     for (size_t r = 0; r < data.radar_ids.size(); ++r) {
       const int t = context.truth->RadarIndex(data.radar_ids[r]);
@@ -74,9 +113,11 @@ int CalibrateImpl(const CalibrateOptions& options, std::ostream& out) {
         throw InputError(InputErrorMessage(options.truth_path, 0, "biases",
                                            "no biases for radar " + data.radar_ids[r]));
       start[r] = context.truth->biases[t];
+      start_time_offsets.push_back(context.truth->TimeOffset(t));
     }
   }
-  const CalibrationResult result = RunBatch(data, sensors, options.batch, !options.observe, start);
+  const CalibrationResult result =
+      RunBatch(data, sensors, *batch, !options.observe, start, start_time_offsets);
   const nlohmann::json report = ReportToJson(result, context);
   if (options.report_path == "-") {
     std::cout << report.dump(2) << "\n";
@@ -126,6 +167,7 @@ CalibrateOptions FromFlags(bool observe) {
   o.report_path = FLAGS_report;
   o.truth_path = observe ? FLAGS_at : FLAGS_truth;
   o.rectified_path = FLAGS_rectified;
+  o.reference_path = FLAGS_reference;
   try {
     o.batch.model = ParseModel(FLAGS_model);
     o.batch.formulation = ParseFormulation(FLAGS_formulation);

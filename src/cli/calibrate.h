@@ -1,7 +1,9 @@
 // `radreg calibrate` and `radreg observe`: the batch calibrator's commands.
 //
 //   radreg calibrate --plots P --sensors S [--model rotation|abcm]
-//                    [--formulation ml|pairwise] [--report R.json|-]
+//                    [--formulation ml|pairwise|trajectory] [--report R.json|-]
+//                    [--trajectory_interval_s T] [--fusion_center lat,lon,h]
+//                    [--reference reference.csv]
 //                    [--truth truth.json] [--rectified out.csv]
 //   radreg observe   --plots P --sensors S --report R.json [--at truth.json]
 //                    [--model ...] [--formulation ...]
@@ -19,6 +21,7 @@
 
 #include "batch/batch_problem.h"
 #include "batch/calibrate.h"
+#include "data/reference.h"
 
 namespace radreg {
 
@@ -28,6 +31,7 @@ struct CalibrateOptions {
   std::string report_path;     // "-" for stdout; empty: no report file
   std::string truth_path;      // calibrate: --truth; observe: --at
   std::string rectified_path;  // calibrate only
+  std::string reference_path;  // --reference (trajectory formulation)
   BatchOptions batch;
   bool observe = false;
 
@@ -37,6 +41,11 @@ struct CalibrateOptions {
 // Runs the command; prints the human-readable output to `out`. Returns the
 // process exit code (0, or 1 when the solver did not converge).
 int CalibrateImpl(const CalibrateOptions& options, std::ostream& out);
+
+// The reports of a reference log as the trajectory formulation uses them
+// (ECEF, ENU rotation at the reported position). InputError naming the line
+// for a target without plots in the log.
+std::vector<ReferencePoint> ReferencePoints(const ReferenceLog& log, const CalibrationData& data);
 
 }  // namespace radreg
 

@@ -67,6 +67,7 @@ std::optional<double> TruthValue(const ReportContext& c, const std::string& rada
   if (!c.truth) return std::nullopt;
   const int t = c.truth->RadarIndex(radar);
   if (t < 0) return std::nullopt;
+  if (bias == kTimeOffset) return c.truth->TimeOffset(t);
   return c.truth->biases[t][bias] * BiasFileScale(bias);
 }
 
@@ -156,6 +157,10 @@ json ReportToJson(const CalibrationResult& r, const ReportContext& c) {
         json e = {{"value", dt}, {"std", Number(ParameterStd(r, k, kTimeOffset))}};
         e["determined_by"] = i < 0 ? "fixed" : DeterminedByName(r.determined_by[i]);
         if (const auto& ps = r.sensors[k].time_offset_prior_std_s; ps && i >= 0) e["prior_std"] = *ps;
+        if (const auto t = TruthValue(c, r.radar_ids[k], kTimeOffset)) {
+          e["truth"] = *t;
+          if (const auto sd = ParameterStd(r, k, kTimeOffset); sd && *sd > 0) e["error_sigma"] = (dt - *t) / *sd;
+        }
         est[r.radar_ids[k] + "." + kTimeOffsetFileName] = e;
       }
     }
@@ -265,7 +270,13 @@ std::string FormatReportTable(const CalibrationResult& r, const ReportContext& c
                     (r.radar_ids[k] + "." + kTimeOffsetFileName).c_str(), Fmt("%.6f", dt).c_str(),
                     s ? Fmt("%.6f", *s).c_str() : "undetermined",
                     i < 0 ? "fixed" : DeterminedByName(r.determined_by[i]));
-      o << line << "\n";
+      o << line;
+      if (const auto t = TruthValue(c, r.radar_ids[k], kTimeOffset)) {
+        std::snprintf(line, sizeof line, " %12s", Fmt("%.6f", *t).c_str());
+        o << line;
+        if (s && *s > 0) o << Fmt(" %+8.2f", (dt - *t) / *s);
+      }
+      o << "\n";
     }
   }
   for (const Derived& d : DerivedQuantities(r)) {

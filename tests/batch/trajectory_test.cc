@@ -14,6 +14,8 @@
 #include <gtest/gtest.h>
 
 #include "batch/calibrate.h"
+#include "cli/calibrate.h"
+#include "sim/simulator.h"
 #include "batch/trajectory_test_support.h"
 #include "model/angles.h"
 #include "residuals/trajectory.h"
@@ -283,5 +285,208 @@ TEST(Trajectory, NoiseFreeManoeuvringRecovery) {
   ExpectRecovered(p, r, 0.0, 5e-3, 5e-3);
 }
 
+// A noisy run of chen2012_async (shortened to 60 scans): from the prior
+// mean, every bias and clock offset within 4σ of the truth.
+TEST(Trajectory, Chen2012AsyncNoisyWithinFourSigma) {
+  Problem p = LoadTestProblem("chen2012_async.json");
+  p.scans = 60;
+  const SimulatedRun run = Simulate(p, 0, SimulationOptions{});
+  const CalibrationData data = PrepareCalibrationData(run.plots, run.sensors);
+  const CalibrationResult r = RunBatch(data, run.sensors, TrajectoryOptionsFor(p), true,
+                                       PriorMeans(data, run.sensors));
+  PrintObservability("chen2012_async, 60 scans, noisy", r);
+  std::printf("cost %.3g, %d iterations, %.2f s\n", r.cost, r.iterations, r.seconds);
+  ASSERT_TRUE(r.converged) << r.termination;
+  for (int i = 0; i < r.space.size(); ++i) {
+    const int k = r.space.radar[i], b = r.space.bias[i];
+    const double est = b == kTimeOffset ? r.time_offsets_s[k] : r.biases[k][b];
+    const double truth = b == kTimeOffset ? run.truth.TimeOffset(k) : p.radars[k].bias[b];
+    ASSERT_TRUE(r.Std(i).has_value()) << r.space.names[i];
+    std::printf("  %-22s error/σ %+.2f\n", r.space.names[i].c_str(), (est - truth) / *r.Std(i));
+    EXPECT_LT(std::abs(est - truth), 4.0 * *r.Std(i)) << r.space.names[i];
+  }
+}
+
+// The reported covariance is the inverse of the exact model's Fisher
+// information: on a small chen2012_adsb run (6 scans), with and without the
+// reference, the bias/clock-offset block of the inverse of the dense
+// information of every parameter (biases, offsets, every trajectory entry;
+// plot rows by full automatic differentiation through the trajectory,
+// reference rows from the trajectory's linear map probed entry by entry)
+// equals the covariance from the Schur-eliminated information.
+TEST(Trajectory, CovarianceEqualsDenseFisherInformation) {
+  Problem p = LoadTestProblem("chen2012_adsb.json");
+  p.scans = 6;
+  const SimulatedRun run = Simulate(p, 0, SimulationOptions{});
+  const Sensors& s = run.sensors;
+  const CalibrationData data = PrepareCalibrationData(run.plots, s);
+  for (bool with_reference : {false, true}) {
+    BatchOptions o = TrajectoryOptionsFor(p);
+    if (with_reference) o.trajectory.reference = ReferencePoints(run.reference, data);
+    TrajectoryProblem tp(data, s, o, Truth(p), run.truth.time_offsets_s);
+    const ParameterSpace space = ParameterSpace::Free(data.radar_ids, tp.fixed(), tp.time_offset_free());
+    const BiasInformation info = tp.Information();
+    const PosteriorCovariance schur(space.Restrict(info.data) + space.Restrict(info.prior));
+
+    const int nb = space.size();
+    int n = nb;
+    std::vector<int> offset;
+    for (const auto& m : tp.targets()) offset.push_back(n), n += static_cast<int>(m.free_columns.size());
+    std::vector<Eigen::RowVectorXd> rows;
+    const int radars = static_cast<int>(data.radar_ids.size());
+    for (size_t t = 0; t < tp.targets().size(); ++t) {
+      const auto& m = tp.targets()[t];
+      const int bs = tp.grid().block_size();
+      for (const PlotGeometry& g : data.plots) {
+        if (g.target != m.target) continue;
+        ceres::DynamicAutoDiffCostFunction<TrajectoryPlotFullAutoDiff<RotationModel>, 8> full(
+            new TrajectoryPlotFullAutoDiff<RotationModel>(g, &tp.track(g.radar), tp.frame(), m.anchor_enu,
+                                                          tp.grid()));
+        full.AddParameterBlock(kNumBiases);
+        full.AddParameterBlock(1);
+        full.AddParameterBlock(bs);
+        full.SetNumResiduals(3);
+        const double* params[3] = {tp.biases()[g.radar].data(), &tp.time_offsets()[g.radar], m.block.data()};
+        std::vector<double> jb(3 * kNumBiases), jt(3), jx(3 * bs);
+        double* jac[3] = {jb.data(), jt.data(), jx.data()};
+        double res[3];
+        ASSERT_TRUE(full.Evaluate(params, res, jac));
+        for (int k = 0; k < 3; ++k) {
+          Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(n);
+          for (int b = 0; b < kNumBiases; ++b)
+            if (int i = space.Find(g.radar, b); i >= 0) row[i] = jb[k * kNumBiases + b];
+          if (int i = space.Find(g.radar, kTimeOffset); i >= 0) row[i] = jt[k];
+          for (size_t c = 0; c < m.free_columns.size(); ++c) row[offset[t] + c] = jx[k * bs + m.free_columns[c]];
+          rows.push_back(row);
+        }
+      }
+      // Motion prior: one row per free acceleration entry.
+      for (size_t c = 0; c < m.free_columns.size(); ++c) {
+        const int col = m.free_columns[c];
+        if (col < 6) continue;
+        Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(n);
+        row[offset[t] + c] = 1.0 / m.sigma[(col - 6) % 3];
+        rows.push_back(row);
+      }
+      // Reference rows: W E_refᵀ R_f ∂p(t)/∂block, probed entry by entry
+      // (p is linear in the block).
+      for (const ReferencePoint& ref : o.trajectory.reference) {
+        if (ref.target != m.target) continue;
+        const Eigen::Vector3d w(1 / ref.sigma_horizontal_m, 1 / ref.sigma_horizontal_m, 1 / ref.sigma_vertical_m);
+        const Eigen::Matrix3d l = w.asDiagonal() * ref.ecef_from_enu.transpose() * tp.frame().ecef_from_enu;
+        std::vector<double> zero(bs, 0.0);
+        const Eigen::Vector3d p0 = tp.grid().Position(zero.data(), ref.time_s);
+        Eigen::MatrixXd d(3, m.free_columns.size());
+        for (size_t c = 0; c < m.free_columns.size(); ++c) {
+          std::vector<double> e(bs, 0.0);
+          e[m.free_columns[c]] = 1.0;
+          d.col(c) = l * (tp.grid().Position(e.data(), ref.time_s) - p0);
+        }
+        for (int k = 0; k < 3; ++k) {
+          Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(n);
+          row.segment(offset[t], d.cols()) = d.row(k);
+          rows.push_back(row);
+        }
+      }
+    }
+    // Priors on the free biases and clock offsets.
+    for (int i = 0; i < nb; ++i) {
+      const RadarSensor& rs = s.radars[data.sensor_index[space.radar[i]]];
+      const auto& sd = space.bias[i] == kTimeOffset ? rs.time_offset_prior_std_s : rs.prior_std[space.bias[i]];
+      if (!sd) continue;
+      Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(n);
+      row[i] = 1.0 / *sd;
+      rows.push_back(row);
+    }
+    Eigen::MatrixXd j(rows.size(), n);
+    for (size_t r = 0; r < rows.size(); ++r) j.row(r) = rows[r];
+    const Eigen::MatrixXd h = j.transpose() * j;
+    const Eigen::MatrixXd cov = h.ldlt().solve(Eigen::MatrixXd::Identity(n, n)).topLeftCorner(nb, nb);
+    (void)radars;
+    for (int a = 0; a < nb; ++a) {
+      for (int b = 0; b < nb; ++b) {
+        const double scale = std::sqrt(cov(a, a) * cov(b, b));
+        EXPECT_NEAR(schur.matrix()(a, b), cov(a, b), 1e-6 * scale)
+            << space.names[a] << " " << space.names[b] << (with_reference ? " (reference)" : "");
+      }
+    }
+  }
+}
+
+// Std (file units) of the linear function a named direction describes.
+std::optional<double> DirectionStd(const CalibrationResult& r, const NamedDirection& d) {
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(r.space.size());
+  for (const auto& [name, v] : d.combination_file_units)
+    for (int i = 0; i < r.space.size(); ++i)
+      if (r.space.names[i] == name) c[i] = v * r.space.FileScale(i);
+  return r.posterior.Std(c);
+}
+
+const NamedDirection* FindDirection(const std::vector<NamedDirection>& v, const std::string& words) {
+  for (const auto& d : v)
+    if (d.explanation.find(words) != std::string::npos) return &d;
+  return nullptr;
+}
+
+// chen2012_adsb (60 scans), observed at the truth without a prior, yaw held
+// (the azimuth offset would trade against it): the reference determines
+// what relative registration cannot see. With the targets at constant
+// velocity the common clock offset is an exact null direction without the
+// reference and the rank rises by one with it; with manoeuvring targets it
+// is weak (only the acceleration grid tells a time shift apart) and
+// disappears from the weak list, as does the common rotation about the
+// baseline (its std falls 3.4-fold; 470-fold with constant-velocity
+// targets); pitch and roll stds fall 20-50 fold (1000-3000 fold). That these stds are the
+// exact model's is CovarianceEqualsDenseFisherInformation's check.
+TEST(Trajectory, ReferenceDeterminesTheCommonDirections) {
+  Problem p = LoadTestProblem("chen2012_adsb.json");
+  p.scans = 60;
+  for (bool process : {false, true}) {
+    SimulationOptions so;
+    so.process_noise = process;
+    const SimulatedRun run = Simulate(p, 0, so);
+    Sensors s = Unconstrained(p, {kYaw});
+    const CalibrationData data = PrepareCalibrationData(run.plots, s);
+    BatchOptions o = TrajectoryOptionsFor(p);
+    const CalibrationResult without = RunBatch(data, s, o, false, Truth(p), run.truth.time_offsets_s);
+    o.trajectory.reference = ReferencePoints(run.reference, data);
+    const CalibrationResult with = RunBatch(data, s, o, false, Truth(p), run.truth.time_offsets_s);
+    std::printf("process noise %d\n", process);
+    PrintObservability("without reference", without);
+    PrintObservability("with reference", with);
+    for (int i = 0; i < with.space.size(); ++i) {
+      const auto a = without.Std(i), b = with.Std(i);
+      std::printf("  %-22s std ratio with/without %s\n", with.space.names[i].c_str(),
+                  a && b ? std::to_string(*b / *a).c_str() : "-");
+    }
+    EXPECT_EQ(with.observability.parameters, 14);
+    EXPECT_EQ(with.observability.rank, 14);
+    EXPECT_TRUE(with.observability.null_space.empty());
+    EXPECT_EQ(FindDirection(with.observability.weak, "common rotation"), nullptr);
+    EXPECT_EQ(FindDirection(with.observability.weak, "clock offset common"), nullptr);
+    if (!process) {
+      EXPECT_EQ(without.observability.rank, 13);
+      ASSERT_EQ(without.observability.null_space.size(), 1u);
+      EXPECT_TRUE(HasExplanation(without.observability.null_space, "clock offset common to all radars"));
+    } else {
+      EXPECT_EQ(without.observability.rank, 14);
+      EXPECT_TRUE(HasExplanation(without.observability.weak, "clock offset common to all radars"));
+    }
+    if (const NamedDirection* rot = FindDirection(without.observability.weak, "common rotation")) {
+      const auto a = DirectionStd(without, *rot), b = DirectionStd(with, *rot);
+      ASSERT_TRUE(a && b);
+      std::printf("  baseline-rotation direction: std %.4g -> %.4g (ratio %.4f)\n", *a, *b, *b / *a);
+      EXPECT_LT(*b / *a, process ? 0.5 : 0.01);  // measured 0.29 and 0.0021
+    } else {
+      ADD_FAILURE() << "no common rotation among the weak directions without the reference";
+    }
+    for (int k = 0; k < 2; ++k)
+      for (int b : {kPitch, kRoll}) {
+        const int i = with.space.Find(k, b);
+        ASSERT_TRUE(without.Std(i) && with.Std(i));
+        EXPECT_LT(*with.Std(i) / *without.Std(i), 0.1) << with.space.names[i];
+      }
+  }
+}
 }  // namespace
 }  // namespace radreg
