@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "batch/calibrate.h"
+#include "batch/information.h"
 #include "cli/calibrate.h"
 #include "sim/simulator.h"
 #include "batch/trajectory_test_support.h"
@@ -488,5 +489,27 @@ TEST(Trajectory, ReferenceDeterminesTheCommonDirections) {
       }
   }
 }
+// The per-instant ML is untouched by the trajectory formulation: RunBatch's
+// estimates and covariance equal a BatchProblem solved and evaluated by hand
+// (the synchronous special case; bit-for-bit up to 1e-12).
+TEST(Trajectory, PerInstantMlIsUnchanged) {
+  Problem p = LoadTestProblem("chen2012.json");
+  p.scans = 40;
+  const SimulatedRun run = Simulate(p, 0, SimulationOptions{});
+  const CalibrationData data = PrepareCalibrationData(run.plots, run.sensors);
+  const BatchOptions o;
+  const CalibrationResult r = RunBatch(data, run.sensors, o, true, PriorMeans(data, run.sensors));
+  BatchProblem bp(data, run.sensors, o, PriorMeans(data, run.sensors));
+  bp.Solve();
+  const ParameterSpace space = ParameterSpace::Free(data.radar_ids, bp.fixed());
+  const BiasInformation info = ComputeBiasInformation(bp);
+  const PosteriorCovariance cov(space.Restrict(info.data) + space.Restrict(info.prior));
+  ASSERT_EQ(r.space.names, space.names);
+  for (size_t k = 0; k < data.radar_ids.size(); ++k)
+    for (int b = 0; b < kNumBiases; ++b) EXPECT_NEAR(r.biases[k][b], bp.biases()[k][b], 1e-12);
+  EXPECT_LT((r.posterior.matrix() - cov.matrix()).norm(), 1e-12 * cov.matrix().norm());
+  EXPECT_EQ(r.time_offsets_s, std::vector<double>(2, 0.0));
+}
+
 }  // namespace
 }  // namespace radreg
