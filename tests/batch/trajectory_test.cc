@@ -497,7 +497,10 @@ TEST(Trajectory, PerInstantMlIsUnchanged) {
   p.scans = 40;
   const SimulatedRun run = Simulate(p, 0, SimulationOptions{});
   const CalibrationData data = PrepareCalibrationData(run.plots, run.sensors);
-  const BatchOptions o;
+  // One thread: Ceres' multi-threaded Schur elimination sums in a varying
+  // order (1e-14 relative differences run to run).
+  BatchOptions o;
+  o.threads = 1;
   const CalibrationResult r = RunBatch(data, run.sensors, o, true, PriorMeans(data, run.sensors));
   BatchProblem bp(data, run.sensors, o, PriorMeans(data, run.sensors));
   bp.Solve();
