@@ -514,5 +514,66 @@ TEST(Trajectory, PerInstantMlIsUnchanged) {
   EXPECT_EQ(r.time_offsets_s, std::vector<double>(2, 0.0));
 }
 
+// A small Monte Carlo of the trajectory estimator against the Cramér-Rao
+// bound of the same model (posterior at the truth), run by hand:
+//   RADREG_MC_RUNS=30 RADREG_MC_PROBLEM=chen2012_adsb.json \
+//     trajectory_test --gtest_also_run_disabled_tests --gtest_filter=*MonteCarlo*
+TEST(Trajectory, DISABLED_MonteCarloAgainstTheBound) {
+  const char* runs_env = std::getenv("RADREG_MC_RUNS");
+  const char* problem_env = std::getenv("RADREG_MC_PROBLEM");
+  const int runs = runs_env ? std::atoi(runs_env) : 10;
+  Problem p = LoadTestProblem(problem_env ? problem_env : "chen2012_async.json");
+  p.scans = 60;
+  // Quantities: every free parameter, plus Δθ − Δϕ and the offsets' difference.
+  std::vector<std::string> names;
+  std::vector<double> se, crb, nees;
+  for (int run = 0; run < runs; ++run) {
+    const SimulatedRun sim = Simulate(p, run, SimulationOptions{});
+    const CalibrationData data = PrepareCalibrationData(sim.plots, sim.sensors);
+    BatchOptions o = TrajectoryOptionsFor(p);
+    if (!sim.reference.reports.empty()) o.trajectory.reference = ReferencePoints(sim.reference, data);
+    const CalibrationResult r = RunBatch(data, sim.sensors, o, true, PriorMeans(data, sim.sensors));
+    const CalibrationResult b = RunBatch(data, sim.sensors, o, false, Truth(p), sim.truth.time_offsets_s);
+    if (!r.converged) std::printf("run %d did not converge\n", run);
+    std::vector<std::pair<std::string, Eigen::VectorXd>> q;
+    const int n = r.space.size();
+    for (int i = 0; i < n; ++i) {
+      Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
+      c[i] = r.space.FileScale(i);
+      q.emplace_back(r.space.names[i], c);
+    }
+    for (int k = 0; k < 2; ++k) {
+      Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
+      c[r.space.Find(k, kAzimuth)] = kRadToDeg;
+      c[r.space.Find(k, kYaw)] = -kRadToDeg;
+      q.emplace_back(data.radar_ids[k] + ".azimuth_minus_yaw_deg", c);
+    }
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
+    d[r.space.Find(1, kTimeOffset)] = 1, d[r.space.Find(0, kTimeOffset)] = -1;
+    q.emplace_back("R2-R1.time_offset_s", d);
+    Eigen::VectorXd err(n);
+    for (int i = 0; i < n; ++i) {
+      const int k = r.space.radar[i], bb = r.space.bias[i];
+      err[i] = bb == kTimeOffset ? r.time_offsets_s[k] - sim.truth.TimeOffset(k) : r.biases[k][bb] - p.radars[k].bias[bb];
+    }
+    if (names.empty()) {
+      for (auto& [name, c] : q) names.push_back(name);
+      se.assign(q.size(), 0), crb.assign(q.size(), 0), nees.assign(q.size(), 0);
+    }
+    for (size_t j = 0; j < q.size(); ++j) {
+      const double e = q[j].second.dot(err);
+      const auto sb = b.posterior.Std(q[j].second), sr = r.posterior.Std(q[j].second);
+      se[j] += e * e / runs;
+      crb[j] += (sb ? *sb * *sb : 0) / runs;
+      nees[j] += (sr ? e * e / (*sr * *sr) : 0) / runs;
+    }
+  }
+  std::printf("%d runs of %s (60 scans)\n%-28s %12s %12s %8s %6s\n", runs, p.name.c_str(), "quantity", "rmse",
+              "crb_std", "ratio", "nees");
+  for (size_t j = 0; j < names.size(); ++j)
+    std::printf("%-28s %12.5g %12.5g %8.3f %6.2f\n", names[j].c_str(), std::sqrt(se[j]), std::sqrt(crb[j]),
+                std::sqrt(se[j] / crb[j]), nees[j]);
+}
+
 }  // namespace
 }  // namespace radreg
