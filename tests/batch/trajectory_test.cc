@@ -237,8 +237,9 @@ bool HasExplanation(const std::vector<NamedDirection>& v, const std::string& wor
 // Noise-free asynchronous data, targets at constant velocity (the motion
 // prior is then unbiased): the exact model recovers every free bias and the
 // difference of the clock offsets from zero to 1e-5 relative (measured:
-// 1.5e-6 relative on the gain and elevation offsets, the range-scale trade
-// being weak, σ/σmax 6e-3; 1e-9 s on the offsets); the common clock offset
+// 1.5e-6 relative on the gain and elevation offsets, where the solver stops
+// along the weak range-scale trade, σ/σmax 6e-3: the model itself is exact,
+// cost 3e-20 at the truth; 1e-9 s on the offsets); the common clock offset
 // is the one null direction and is named.
 TEST(Trajectory, NoiseFreeAsynchronousRecovery) {
   const Problem p = AsyncProblem(60);
