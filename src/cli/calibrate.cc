@@ -1,5 +1,7 @@
 #include "cli/calibrate.h"
 
+#include <cmath>
+#include <cstdio>
 #include <iostream>
 
 #include <gflags/gflags.h>
@@ -8,15 +10,29 @@
 #include "batch/validation.h"
 #include "cli/command.h"
 #include "cli/common_flags.h"
+#include "geodesy/geodesy.h"
 #include "io/input_error.h"
 #include "io/plot_log.h"
+#include "io/reference_io.h"
 #include "io/sensors_io.h"
 #include "io/truth_io.h"
 #include "report/report.h"
 
 DEFINE_string(formulation, "ml",
-              "ml (every plot against a target position per instant; any number of radars) or "
-              "pairwise (the paper's registration equation between simultaneous plots).");
+              "ml (every plot against a target position per instant; any number of radars), "
+              "pairwise (the paper's registration equation between simultaneous plots) or "
+              "trajectory (ML with each target's trajectory in time: radars that do not scan "
+              "together, clock offsets time_offset_s, reference targets; SPEC §6).");
+DEFINE_double(trajectory_interval_s, 0.0,
+              "trajectory: T, the interval on which each target's white acceleration is held "
+              "constant (s). 0: the smallest radar scan interval of the log (per radar the median "
+              "spacing of its stamps). A simulated problem's scan_interval_s makes the model exact.");
+DEFINE_string(reference, "",
+              "trajectory: reference.csv (SPEC §6) of reference targets (ADS-B, AIS, GNSS): each "
+              "report ties its target's trajectory at that true time to the reported position.");
+DEFINE_string(fusion_center, "",
+              "trajectory: lat_deg,lon_deg,height_m of the ENU frame the targets' motion noise is "
+              "stated in (SPEC §5.2). Default: the first radar's position at its first plot.");
 DEFINE_string(truth, "", "calibrate: truth.json of a simulated run, to print truth and error in σ.");
 DEFINE_string(at, "", "observe: evaluate at the biases of this truth.json instead of the prior mean.");
 DEFINE_string(rectified, "", "calibrate: write the plots rectified by the estimates to this CSV.");
@@ -34,6 +50,29 @@ DEFINE_double(abcm_max_elevation_deg, radreg::kDefaultAbcmMaxElevationDeg,
 
 namespace radreg {
 
+std::vector<ReferencePoint> ReferencePoints(const ReferenceLog& log, const CalibrationData& data) {
+  std::vector<ReferencePoint> out;
+  for (const ReferenceReport& r : log.reports) {
+    ReferencePoint p;
+    p.target = -1;
+    for (size_t t = 0; t < data.target_ids.size(); ++t)
+      if (data.target_ids[t] == r.target) p.target = static_cast<int>(t);
+    if (p.target < 0) {
+      throw InputError(InputErrorMessage(log.source, r.line, "target",
+                                         "reference target \"" + r.target + "\" has no plots in " +
+                                             data.plots_source));
+    }
+    p.time_s = r.time_s;
+    p.ecef = EcefFromGeodetic(r.position);
+    p.ecef_from_enu = EcefFromEnuRotation(r.position);
+    p.sigma_horizontal_m = r.sigma_horizontal_m;
+    p.sigma_vertical_m = r.sigma_vertical_m;
+    p.line = r.line;
+    out.push_back(p);
+  }
+  return out;
+}
+
 void CalibrateOptions::Check() const {
   RequireFlag("plots", plots_path);
   RequireFlag("sensors", sensors_path);
@@ -43,6 +82,12 @@ void CalibrateOptions::Check() const {
   if (!(batch.loss_scale > 0)) throw UsageError("--loss_scale must be > 0");
   if (!(batch.abcm_max_elevation_deg > 0 && batch.abcm_max_elevation_deg <= 90))
     throw UsageError("--abcm_max_elevation_deg must be in (0, 90]");
+  if (!(batch.trajectory.interval_s >= 0 && std::isfinite(batch.trajectory.interval_s)))
+    throw UsageError("--trajectory_interval_s must be >= 0 (0: derived from the log)");
+  if (!reference_path.empty() && batch.formulation != Formulation::kTrajectory)
+    throw UsageError("--reference needs --formulation trajectory");
+  if (batch.formulation == Formulation::kTrajectory && batch.loss != LossKind::kNone)
+    throw UsageError("--loss is not supported with --formulation trajectory yet");
 }
 
 int CalibrateImpl(const CalibrateOptions& options, std::ostream& out) {
@@ -55,10 +100,19 @@ int CalibrateImpl(const CalibrateOptions& options, std::ostream& out) {
                         ValidatePlotLog(log, sensors, checks)};
   if (!options.truth_path.empty()) context.truth = ReadTruth(options.truth_path);
   const CalibrationData data = PrepareCalibrationData(log, sensors);
+  CalibrateOptions with_reference;
+  const BatchOptions* batch = &options.batch;
+  if (!options.reference_path.empty()) {
+    with_reference = options;
+    with_reference.batch.trajectory.reference =
+        ReferencePoints(ReadReferenceLog(options.reference_path), data);
+    batch = &with_reference.batch;
+  }
   LOG(INFO) << data.plots.size() << " plots of " << data.radar_ids.size() << " radars, "
             << data.groups.size() << " (target, instant) groups";
 
   std::vector<BiasVector> start = PriorMeans(data, sensors);
+  std::vector<double> start_time_offsets;
   if (options.observe && context.truth) {
     for (size_t r = 0; r < data.radar_ids.size(); ++r) {
       const int t = context.truth->RadarIndex(data.radar_ids[r]);
@@ -66,9 +120,11 @@ int CalibrateImpl(const CalibrateOptions& options, std::ostream& out) {
         throw InputError(InputErrorMessage(options.truth_path, 0, "biases",
                                            "no biases for radar " + data.radar_ids[r]));
       start[r] = context.truth->biases[t];
+      start_time_offsets.push_back(context.truth->TimeOffset(t));
     }
   }
-  const CalibrationResult result = RunBatch(data, sensors, options.batch, !options.observe, start);
+  const CalibrationResult result =
+      RunBatch(data, sensors, *batch, !options.observe, start, start_time_offsets);
   const nlohmann::json report = ReportToJson(result, context);
   if (options.report_path == "-") {
     std::cout << report.dump(2) << "\n";
@@ -118,6 +174,7 @@ CalibrateOptions FromFlags(bool observe) {
   o.report_path = FLAGS_report;
   o.truth_path = observe ? FLAGS_at : FLAGS_truth;
   o.rectified_path = FLAGS_rectified;
+  o.reference_path = FLAGS_reference;
   try {
     o.batch.model = ParseModel(FLAGS_model);
     o.batch.formulation = ParseFormulation(FLAGS_formulation);
@@ -130,6 +187,20 @@ CalibrateOptions FromFlags(bool observe) {
   o.batch.threads = FLAGS_threads;
   o.batch.loss_scale = FLAGS_loss_scale;
   o.batch.abcm_max_elevation_deg = FLAGS_abcm_max_elevation_deg;
+  o.batch.trajectory.interval_s = FLAGS_trajectory_interval_s;
+  if (!FLAGS_fusion_center.empty()) {
+    Geodetic g;
+    char extra = 0;
+    if (std::sscanf(FLAGS_fusion_center.c_str(), "%lf,%lf,%lf%c", &g.lat_deg, &g.lon_deg, &g.height_m,
+                    &extra) != 3 ||
+        !std::isfinite(g.lat_deg) || !std::isfinite(g.lon_deg) || !std::isfinite(g.height_m) ||
+        std::abs(g.lat_deg) > 90.0)
+      throw UsageError("--fusion_center: expected lat_deg,lon_deg,height_m, got \"" + FLAGS_fusion_center + "\"");
+    o.batch.trajectory.frame_origin = g;
+  }
+  const bool trajectory = o.batch.formulation == Formulation::kTrajectory;
+  if (!trajectory && (FLAGS_trajectory_interval_s != 0.0 || !FLAGS_fusion_center.empty()))
+    throw UsageError("--trajectory_interval_s and --fusion_center need --formulation trajectory");
   return o;
 }
 
