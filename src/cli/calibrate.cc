@@ -96,6 +96,7 @@ int CalibrateImpl(const CalibrateOptions& options, std::ostream& out) {
   const Sensors sensors = ReadSensors(options.sensors_path);
   ValidationOptions checks;
   checks.allow_radars_without_plots = options.allow_radars_without_plots;
+  checks.require_simultaneous = options.batch.formulation != Formulation::kTrajectory;
   ReportContext context{options.plots_path, options.sensors_path, std::nullopt,
                         ValidatePlotLog(log, sensors, checks)};
   if (!options.truth_path.empty()) context.truth = ReadTruth(options.truth_path);

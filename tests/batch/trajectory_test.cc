@@ -517,8 +517,8 @@ TEST(Trajectory, PerInstantMlIsUnchanged) {
 
 // A small Monte Carlo of the trajectory estimator against the Cramér-Rao
 // bound of the same model (posterior at the truth), run by hand:
-//   RADREG_MC_RUNS=30 RADREG_MC_PROBLEM=chen2012_adsb.json \
-//     trajectory_test --gtest_also_run_disabled_tests --gtest_filter=*MonteCarlo*
+//   RADREG_MC_RUNS=30 RADREG_MC_PROBLEM=chen2012_adsb.json trajectory_test
+//     --gtest_also_run_disabled_tests --gtest_filter=*MonteCarlo*   (one command line)
 TEST(Trajectory, DISABLED_MonteCarloAgainstTheBound) {
   const char* runs_env = std::getenv("RADREG_MC_RUNS");
   const char* problem_env = std::getenv("RADREG_MC_PROBLEM");
