@@ -4,10 +4,17 @@
 
 #include <glog/logging.h>
 
+#include "batch/attitude_cache.h"
+#include "batch/ml_normal_equations.h"
+#include "batch/pairwise_normal_equations.h"
+#include "batch/parallel_for.h"
 #include "io/input_error.h"
 #include "model/angles.h"
+#include "residuals/analytic_models.h"
 #include "residuals/ml_residual.h"
+#include "residuals/ml_residual_analytic.h"
 #include "residuals/pairwise_residual.h"
+#include "residuals/pairwise_residual_analytic.h"
 #include "residuals/plot_models.h"
 
 namespace radreg {
@@ -67,14 +74,28 @@ auto WithModel(ModelKind kind, F&& f) {
   return f(AbcmModel{});
 }
 
+// The same with the analytic models of the fast path.
+template <typename F>
+auto WithAnalyticModel(ModelKind kind, F&& f) {
+  if (kind == ModelKind::kRotation) return f(RotationAnalytic{});
+  return f(AbcmAnalytic{});
+}
+
+// See Solve().
+constexpr double kMlInitialTrustRegionRadius = 1e8;
+
+// W = L^-1 for a 3x3 covariance L Lᵀ (WhiteningFromCovariance without
+// dynamic matrices).
+Eigen::Matrix3d Whitening3(const Eigen::Matrix3d& covariance) {
+  const Eigen::LLT<Eigen::Matrix3d> llt(covariance);
+  return llt.matrixL().solve(Eigen::Matrix3d::Identity());
+}
+
 }  // namespace
 
 BatchProblem::BatchProblem(const CalibrationData& data, const Sensors& sensors,
                            const BatchOptions& options, const std::vector<BiasVector>& start)
-    : data_(data),
-      options_(options),
-      loss_(MakeLoss(options)),
-      problem_(std::make_unique<ceres::Problem>(ProblemOptions())) {
+    : data_(data), options_(options), loss_(MakeLoss(options)) {
   CHECK_EQ(start.size(), data.radar_ids.size());
   biases_ = start;
   fixed_.resize(data.radar_ids.size());
@@ -84,55 +105,110 @@ BatchProblem::BatchProblem(const CalibrationData& data, const Sensors& sensors,
     for (int b = 0; b < kNumBiases; ++b)
       if (s.fixed[b]) biases_[r][b] = s.prior_mean[b];
   }
+  ceres::Problem::Options problem_options = ProblemOptions();
+  if (!options.reference_autodiff) {
+    attitude_cache_ = std::make_unique<AttitudeCache>(&biases_);
+    // The aggregated cost functions (no loss) compute their rotations
+    // themselves; the per-plot functors share the cache's.
+    if (loss_) problem_options.evaluation_callback = attitude_cache_.get();
+  }
+  problem_ = std::make_unique<ceres::Problem>(problem_options);
   for (size_t r = 0; r < biases_.size(); ++r) {
     problem_->AddParameterBlock(biases_[r].data(), kNumBiases);
     radar_of_block_[biases_[r].data()] = static_cast<int>(r);
   }
   if (options.formulation == Formulation::kMl) {
     AddMl();
-  } else {
+  } else if (options.reference_autodiff) {
     AddPairwise();
+  } else {
+    AddPairwiseFast();
   }
   AddPriorsAndManifolds(sensors);
 }
 
+BatchProblem::~BatchProblem() = default;
+
 void BatchProblem::AddMl() {
-  // Count first: target_blocks_ must not reallocate once Ceres holds pointers.
-  std::vector<std::vector<int>> usable;
-  for (const PlotGroup& g : data_.groups) usable.push_back(UsableMembers(g));
-  int blocks = 0;
-  for (const auto& u : usable) blocks += u.size() >= 2;
-  target_blocks_.assign(blocks, {0.0, 0.0, 0.0});
-  positions_.resize(blocks);
-  int block = 0;
-  for (const std::vector<int>& members : usable) {
-    if (members.size() < 2) {
+  // The usable plots of every group, flat, in group order.
+  std::vector<int> members;
+  std::vector<std::pair<int, int>> spans;  // (first, count) of each multi-radar group
+  members.reserve(data_.plots.size());
+  for (const PlotGroup& g : data_.groups) {
+    const int first = static_cast<int>(members.size());
+    for (int m : UsableMembers(g)) members.push_back(m);
+    const int n = static_cast<int>(members.size()) - first;
+    if (n < 2) {
       ++single_radar_groups_;
+      members.resize(first);
       continue;
     }
     ++multi_radar_groups_;
-    // Anchor: the mean of the positions the plots imply at the start.
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    const Eigen::Vector3d& origin = data_.plots[members[0]].radar_ecef;
-    for (int m : members) {
-      const PlotGeometry& g = data_.plots[m];
-      sum += WithModel(options_.model, [&](auto model) -> Eigen::Vector3d {
-        return PlotEcefRelative<decltype(model)>(g, biases_[g.radar].data(), origin);
-      });
+    spans.emplace_back(first, n);
+  }
+  const int blocks = static_cast<int>(spans.size());
+  // Anchor of each target block: the mean of the positions its plots imply
+  // at the start (in parallel: each is its own).
+  std::vector<Eigen::Vector3d> anchors(blocks);
+  constexpr long kChunk = 4096;
+  ParallelForChunks(ChunkCount(blocks, kChunk), options_.threads, [&](int c) {
+    const int end = std::min<long>(blocks, (c + 1) * kChunk);
+    for (int k = static_cast<int>(c * kChunk); k < end; ++k) {
+      const auto [first, n] = spans[k];
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      const Eigen::Vector3d& origin = data_.plots[members[first]].radar_ecef;
+      for (int i = first; i < first + n; ++i) {
+        const PlotGeometry& g = data_.plots[members[i]];
+        sum += WithModel(options_.model, [&](auto model) -> Eigen::Vector3d {
+          return PlotEcefRelative<decltype(model)>(g, biases_[g.radar].data(), origin);
+        });
+      }
+      anchors[k] = origin + sum / n;
     }
-    positions_[block].anchor_ecef = origin + sum / members.size();
+  });
+
+  if (!options_.reference_autodiff && !loss_) {
+    // The fast path without a loss: one cost function, targets inside
+    // (batch/ml_normal_equations.h).
+    if (blocks == 0) return;
+    auto* reduced = new MlNormalEquations(data_, options_.model, options_.threads);
+    reduced->Reserve(blocks, static_cast<long>(members.size()));
+    for (int k = 0; k < blocks; ++k) {
+      const auto [first, n] = spans[k];
+      reduced->AddGroup(members.data() + first, n, anchors[k]);
+      plots_used_ += n;
+    }
+    reduced->Finish();
+    std::vector<double*> bias_blocks;
+    for (int r : reduced->slot_radars()) bias_blocks.push_back(biases_[r].data());
+    problem_->AddResidualBlock(reduced, nullptr, bias_blocks);
+    ml_normal_ = reduced;
+    return;
+  }
+  // One residual block per plot: target_blocks_ must not reallocate once
+  // Ceres holds pointers into it.
+  target_blocks_.assign(blocks, {0.0, 0.0, 0.0});
+  positions_.resize(blocks);
+  for (int block = 0; block < blocks; ++block) {
+    const auto [first, n] = spans[block];
+    positions_[block].anchor_ecef = anchors[block];
     double* target = target_blocks_[block].data();
     problem_->AddParameterBlock(target, 3);
-    for (int m : members) {
+    for (int i = first; i < first + n; ++i) {
+      const int m = members[i];
       const PlotGeometry& g = data_.plots[m];
-      ceres::CostFunction* cost = WithModel(options_.model, [&](auto model) {
-        return MlResidual<decltype(model)>::Create(g, positions_[block]);
-      });
+      ceres::CostFunction* cost =
+          options_.reference_autodiff
+              ? WithModel(options_.model,
+                          [&](auto model) { return MlResidual<decltype(model)>::Create(g, positions_[block]); })
+              : WithAnalyticModel(options_.model, [&](auto model) -> ceres::CostFunction* {
+                  return new MlAnalyticResidual<decltype(model)>(g, positions_[block],
+                                                                 attitude_cache_->rotation(g.radar));
+                });
       data_blocks_.push_back(
           {problem_->AddResidualBlock(cost, loss_.get(), biases_[g.radar].data(), target), block, {m}});
       ++plots_used_;
     }
-    ++block;
   }
 }
 
@@ -173,6 +249,101 @@ void BatchProblem::AddPairwise() {
     }
     data_blocks_.push_back({problem_->AddResidualBlock(cost, loss_.get(), blocks), -1, usable});
     plots_used_ += n;
+  }
+}
+
+void BatchProblem::AddPairwiseFast() {
+  // The usable plots of every group, flat, in group order.
+  std::vector<int> members;
+  std::vector<std::pair<int, int>> spans;  // (first, count) of each multi-radar group
+  members.reserve(data_.plots.size());
+  for (const PlotGroup& group : data_.groups) {
+    const int first = static_cast<int>(members.size());
+    for (int m : group.members) {
+      if (Usable(data_.plots[m])) {
+        members.push_back(m);
+      } else {
+        ++plots_excluded_abcm_;
+      }
+    }
+    const int n = static_cast<int>(members.size()) - first;
+    if (n < 2) {
+      ++single_radar_groups_;
+      members.resize(first);
+      continue;
+    }
+    ++multi_radar_groups_;
+    plots_used_ += n;
+    spans.emplace_back(first, n);
+  }
+  // The whitening of a group's differences, from its plots' noise at the
+  // start (PlotEcefCovariance): fixed weights, as the reference.
+  auto covariance = [&](int m) {
+    const PlotGeometry& g = data_.plots[m];
+    return PlotEcefCovariance(g, biases_[g.radar].data());
+  };
+  auto pair_whitening = [&](int a, int b) { return Whitening3(covariance(a) + covariance(b)); };
+  auto group_whitening = [&](int first, int n) {
+    // Stacked differences against the first radar share its noise.
+    std::vector<Eigen::Matrix3d> cov;
+    for (int k = 0; k < n; ++k) cov.push_back(covariance(members[first + k]));
+    Eigen::MatrixXd c = Eigen::MatrixXd::Zero(3 * (n - 1), 3 * (n - 1));
+    for (int i = 0; i < n - 1; ++i) {
+      for (int j = 0; j < n - 1; ++j) c.block<3, 3>(3 * i, 3 * j) = cov[0];
+      c.block<3, 3>(3 * i, 3 * i) += cov[i + 1];
+    }
+    return WhiteningFromCovariance(c);
+  };
+
+  if (!loss_) {
+    // Every pair in one cost function (batch/pairwise_normal_equations.h).
+    if (spans.empty()) return;
+    auto* all = new PairwiseNormalEquations(data_, options_.model, options_.threads);
+    std::vector<std::pair<int, int>> pairs;
+    for (const auto& [first, n] : spans) {
+      if (n == 2) {
+        pairs.emplace_back(members[first], members[first + 1]);
+      } else {
+        all->AddGroup(std::vector<int>(members.begin() + first, members.begin() + first + n),
+                      group_whitening(first, n));
+      }
+    }
+    all->AddPairs(std::move(pairs), pair_whitening);
+    all->Finish();
+    std::vector<double*> blocks;
+    for (int r : all->slot_radars()) blocks.push_back(biases_[r].data());
+    problem_->AddResidualBlock(all, nullptr, blocks);
+    pairwise_normal_ = all;
+    return;
+  }
+  // A robust loss: one analytic residual block per group, in group order.
+  std::vector<Eigen::Matrix3d> whitening(spans.size());
+  constexpr long kChunk = 4096;
+  ParallelForChunks(ChunkCount(static_cast<long>(spans.size()), kChunk), options_.threads, [&](int c) {
+    const size_t end = std::min(spans.size(), static_cast<size_t>(c + 1) * kChunk);
+    for (size_t i = static_cast<size_t>(c) * kChunk; i < end; ++i) {
+      const auto [first, n] = spans[i];
+      if (n == 2) whitening[i] = pair_whitening(members[first], members[first + 1]);
+    }
+  });
+  for (size_t i = 0; i < spans.size(); ++i) {
+    const auto [first, n] = spans[i];
+    std::vector<int> usable(members.begin() + first, members.begin() + first + n);
+    std::vector<double*> blocks;
+    std::vector<const PlotGeometry*> plots;
+    std::vector<const AttitudeRotation*> cached;
+    for (int m : usable) {
+      const PlotGeometry& g = data_.plots[m];
+      blocks.push_back(biases_[g.radar].data());
+      plots.push_back(&g);
+      cached.push_back(attitude_cache_->rotation(g.radar));
+    }
+    ceres::CostFunction* cost = WithAnalyticModel(options_.model, [&](auto model) -> ceres::CostFunction* {
+      using M = decltype(model);
+      if (n == 2) return new PairwiseAnalyticResidual<M>(*plots[0], *plots[1], whitening[i], cached[0], cached[1]);
+      return new PairwiseGroupAnalyticResidual<M>(plots, group_whitening(first, n), cached);
+    });
+    data_blocks_.push_back({problem_->AddResidualBlock(cost, loss_.get(), blocks), -1, std::move(usable)});
   }
 }
 
@@ -221,22 +392,38 @@ ceres::Solver::Summary BatchProblem::Solve() {
   } else {
     o.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   }
+  // The fast ML path works in the biases alone (the targets solved inside
+  // each evaluation), where LM's default start (radius 1e4: damping 1e-4 of
+  // the Jacobi-scaled diagonal) holds back the weak directions (eigenvalues
+  // ~1e-6 of the largest) for some ten iterations while the radius grows;
+  // starting near Gauss-Newton takes half the iterations to the same
+  // minimum (10^5 plots: 5 instead of 10). A bad step is refused and the
+  // radius shrinks as usual. The pairwise path keeps Ceres' default: its
+  // iterations are then those of the reference, step for step.
+  if (ml_normal_ != nullptr) o.initial_trust_region_radius = kMlInitialTrustRegionRadius;
   ceres::Solver::Summary summary;
   ceres::Solve(o, problem_.get(), &summary);
+  solved_ = true;
+  // The cache may hold a rejected trial point: bring it to the solution.
+  if (attitude_cache_) attitude_cache_->Update();
   VLOG(1) << summary.FullReport();
   return summary;
+}
+
+bool BatchProblem::Usable(const PlotGeometry& g) const {
+  if (options_.model != ModelKind::kAbcm) return true;
+  // The elevation in the frame the ABCM works in (platform frame of the
+  // reported attitude), from the measured point.
+  const double limit = DegToRad(options_.abcm_max_elevation_deg);
+  const double rho = std::hypot(g.abcm.x_measured.x(), g.abcm.x_measured.y());
+  return !(std::atan2(std::abs(g.abcm.x_measured.z()), rho) > limit || AbcmIsSingular(g.abcm));
 }
 
 std::vector<int> BatchProblem::UsableMembers(const PlotGroup& group) {
   if (options_.model != ModelKind::kAbcm) return group.members;
   std::vector<int> usable;
-  const double limit = DegToRad(options_.abcm_max_elevation_deg);
   for (int m : group.members) {
-    const PlotGeometry& g = data_.plots[m];
-    // The elevation in the frame the ABCM works in (platform frame of the
-    // reported attitude), from the measured point.
-    const double rho = std::hypot(g.abcm.x_measured.x(), g.abcm.x_measured.y());
-    if (std::atan2(std::abs(g.abcm.x_measured.z()), rho) > limit || AbcmIsSingular(g.abcm)) {
+    if (!Usable(data_.plots[m])) {
       ++plots_excluded_abcm_;
       continue;
     }
@@ -246,10 +433,12 @@ std::vector<int> BatchProblem::UsableMembers(const PlotGroup& group) {
 }
 
 double BatchProblem::BlockWeight(const DataBlock& block, double* squared_norm) const {
-  std::vector<double*> params;
+  // Reused between calls (one per data block in RunBatch's listing).
+  thread_local std::vector<double*> params;
+  thread_local std::vector<double> r;
   problem_->GetParameterBlocksForResidualBlock(block.id, &params);
   const ceres::CostFunction* cost = problem_->GetCostFunctionForResidualBlock(block.id);
-  std::vector<double> r(cost->num_residuals());
+  r.resize(cost->num_residuals());
   CHECK(cost->Evaluate(params.data(), r.data(), nullptr));
   double s = 0;
   for (double v : r) s += v * v;
@@ -266,6 +455,7 @@ int BatchProblem::RadarOfBlock(const double* block) const {
 }
 
 Eigen::Vector3d BatchProblem::TargetEcef(int block) const {
+  if (ml_normal_ != nullptr) return ml_normal_->TargetEcef(block);
   return positions_[block].anchor_ecef +
          Eigen::Vector3d(target_blocks_[block][0], target_blocks_[block][1], target_blocks_[block][2]);
 }

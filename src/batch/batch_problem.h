@@ -13,10 +13,40 @@
 //   fixed:     biases held at the prior mean (0 without one) through
 //              ceres::SubsetManifold (the whole block constant if all are).
 //
-// Solver: Levenberg-Marquardt; DENSE_SCHUR with the target blocks in the
-// first elimination group (ML), DENSE_NORMAL_CHOLESKY (pairwise). The
+// Solver: Levenberg-Marquardt, BatchOptions::threads threads. The
 // rank-deficient case (no prior: azimuth against yaw) converges under
 // LM's damping; what it leaves undetermined is reported, not hidden.
+//
+// Two implementations of the same problem (BatchOptions::reference_autodiff):
+//  - the fast path (default): analytic Jacobians (residuals/analytic_models.h,
+//    checked against automatic differentiation of the model), the plots read
+//    from the CalibrationData (no per-functor copies), what depends only on
+//    the biases (T_p2ENU and its derivatives per stabilised radar) computed
+//    once per evaluation point. Without a robust loss every data residual
+//    goes into ONE cost function over the bias blocks that accumulates
+//    JᵀJ, Jᵀr and |r|² in parallel and hands Ceres the compressed
+//    equivalent (batch/normal_equations.h; DENSE_NORMAL_CHOLESKY on 7 N_radar
+//    parameters):
+//      pairwise  batch/pairwise_normal_equations.h: the same LM iterations
+//                as one block per pair, without the 3 N_pairs x 7 N_radar
+//                Jacobian;
+//      ML        batch/ml_normal_equations.h: the target positions solved for
+//                inside each evaluation (variable projection), LM started
+//                near Gauss-Newton; the same minimum in far fewer iterations
+//                than the joint problem, and no Schur solver.
+//    With a robust loss (which does not compress): one MlAnalyticResidual
+//    per plot (DENSE_SCHUR, target blocks eliminated, as the reference) or
+//    PairwiseAnalyticResidual per pair, sharing T_p2ENU through an
+//    EvaluationCallback (batch/attitude_cache.h).
+//  - the reference: one auto-differentiated functor per plot (ML) or pair
+//    (residuals/ml_residual.h, pairwise_residual.h), each holding copies
+//    of its plots, everything recomputed per plot, DENSE_SCHUR (ML) or
+//    DENSE_NORMAL_CHOLESKY (pairwise): radreg before the fast path, kept to
+//    check it (tests/batch/fast_path_test.cc) and to benchmark against
+//    (tools/bench).
+// At the same biases both give the same information, covariance and
+// observability to 1e-9 relative; their solutions agree to within where
+// a minimum can be located at all (1e-5 σ; see fast_path_test.cc).
 #ifndef RADREG_BATCH_BATCH_PROBLEM_H_
 #define RADREG_BATCH_BATCH_PROBLEM_H_
 
@@ -68,7 +98,14 @@ struct BatchOptions {
   LossKind loss = LossKind::kNone;
   double loss_scale = 3.0;
   double abcm_max_elevation_deg = kDefaultAbcmMaxElevationDeg;
+  // true: the auto-differentiated reference implementation (see above);
+  // false: the fast path. Same results to rounding.
+  bool reference_autodiff = false;
 };
+
+class AttitudeCache;
+class MlNormalEquations;
+class PairwiseNormalEquations;
 
 class BatchProblem {
  public:
@@ -76,8 +113,12 @@ class BatchProblem {
   // (internal units); fixed biases are set to the prior mean regardless.
   BatchProblem(const CalibrationData& data, const Sensors& sensors, const BatchOptions& options,
                const std::vector<BiasVector>& start);
+  ~BatchProblem();
 
   ceres::Solver::Summary Solve();
+  // Whether Solve() has run (the target positions are then the solution's;
+  // before, the ML target blocks are at their anchors).
+  bool solved() const { return solved_; }
 
   const CalibrationData& data() const { return data_; }
   const BatchOptions& options() const { return options_; }
@@ -88,6 +129,8 @@ class BatchProblem {
   const std::vector<std::array<bool, kNumBiases>>& fixed() const { return fixed_; }
 
   // A data residual block and, for ML, the index of its target block.
+  // Empty for the fast pairwise path without a loss, whose pairs are all in
+  // pairwise_normal_equations().
   struct DataBlock {
     ceres::ResidualBlockId id;
     int target_block;          // -1 for pairwise residuals
@@ -95,7 +138,7 @@ class BatchProblem {
   };
   const std::vector<DataBlock>& data_blocks() const { return data_blocks_; }
   const std::vector<ceres::ResidualBlockId>& prior_blocks() const { return prior_blocks_; }
-  int num_target_blocks() const { return static_cast<int>(target_blocks_.size()); }
+  int num_target_blocks() const { return options_.formulation == Formulation::kMl ? multi_radar_groups_ : 0; }
 
   // Radar index of a bias block pointer, or -1 (a target block).
   int RadarOfBlock(const double* block) const;
@@ -105,6 +148,11 @@ class BatchProblem {
   // Robust weight ρ'(s) of a data block at the current values (1 without a
   // loss) and its squared whitened residual norm s.
   double BlockWeight(const DataBlock& block, double* squared_norm) const;
+
+  // The fast path's single data cost function without a robust loss
+  // (owned by problem()), or nullptr.
+  const PairwiseNormalEquations* pairwise_normal_equations() const { return pairwise_normal_; }
+  const MlNormalEquations* ml_normal_equations() const { return ml_normal_; }
 
   int plots_used() const { return plots_used_; }
   int plots_excluded_abcm() const { return plots_excluded_abcm_; }
@@ -117,12 +165,16 @@ class BatchProblem {
  private:
   void AddMl();
   void AddPairwise();
+  void AddPairwiseFast();
   void AddPriorsAndManifolds(const Sensors& sensors);
 
   const CalibrationData& data_;
   const BatchOptions options_;
   std::unique_ptr<ceres::LossFunction> loss_;  // shared, outlives problem_
+  std::unique_ptr<AttitudeCache> attitude_cache_;  // fast path; outlives problem_
   std::unique_ptr<ceres::Problem> problem_;
+  PairwiseNormalEquations* pairwise_normal_ = nullptr;  // owned by problem_
+  MlNormalEquations* ml_normal_ = nullptr;              // owned by problem_
   std::vector<BiasVector> biases_;                       // storage of the bias blocks
   std::vector<std::array<bool, kNumBiases>> fixed_;
   std::vector<std::array<double, 3>> target_blocks_;     // storage of the target blocks
@@ -130,9 +182,11 @@ class BatchProblem {
   std::vector<DataBlock> data_blocks_;
   std::vector<ceres::ResidualBlockId> prior_blocks_;
   std::unordered_map<const double*, int> radar_of_block_;
-  // The plots of a group the chosen model can use.
+  // The plots of a group the chosen model can use (counting the others).
   std::vector<int> UsableMembers(const PlotGroup& group);
+  bool Usable(const PlotGeometry& g) const;
 
+  bool solved_ = false;
   int plots_used_ = 0;
   int plots_excluded_abcm_ = 0;
   int single_radar_groups_ = 0;

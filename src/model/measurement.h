@@ -12,7 +12,10 @@
 // from North, elevation rad). Bias blocks follow model/bias.h.
 //
 // Models:
-//  - MeasureFromEnu: truth -> noise-free measurement (SPEC §3 steps 1-3).
+//  - MeasureFromEnu: truth -> noise-free measurement (SPEC §3 steps 1-3);
+//    MeasureFromPlatform / PlatformFromMeasurement are its steps 2-3 and
+//    their inverse, in the platform frame (used alone by the batch
+//    calibrator's analytic Jacobians, residuals/analytic_models.h).
 //  - EnuFromMeasurementRotation: its exact inverse, the rotation model (the
 //    paper's AAM, eqs. 12-13) with the exact range inversion
 //    r_p = (r_m - Δr) / (1 + kr).
@@ -59,14 +62,30 @@ Mat3<T> EnuFromPlatformBiased(const T* bias, const ReportedAttitude& att) {
                          T(att.roll) + bias[kRoll]);
 }
 
+// SPEC §3, steps 2-3 without the noise δ: the measurement of a point of the
+// platform frame, the offset biases (range, gain, azimuth, elevation)
+// applied; the attitude biases are not used.
+template <typename T>
+Polar<T> MeasureFromPlatform(const Vec3<T>& x_platform, const T* bias) {
+  const Polar<T> p = PolarFromCartesian(x_platform);
+  return {(T(1.0) + bias[kRangeGain]) * p.range + bias[kRange], p.azimuth + bias[kAzimuth],
+          p.elevation + bias[kElevation]};
+}
+
 // SPEC §3, steps 1-3 without the noise δ: the measurement a radar with these
 // biases makes of a target at x_enu.
 template <typename T>
 Polar<T> MeasureFromEnu(const Vec3<T>& x_enu, const T* bias, const ReportedAttitude& att) {
   const Vec3<T> x_platform = EnuFromPlatformBiased(bias, att).transpose() * x_enu;
-  const Polar<T> p = PolarFromCartesian(x_platform);
-  return {(T(1.0) + bias[kRangeGain]) * p.range + bias[kRange], p.azimuth + bias[kAzimuth],
-          p.elevation + bias[kElevation]};
+  return MeasureFromPlatform(x_platform, bias);
+}
+
+// The exact inverse of MeasureFromPlatform: the point of the platform frame
+// a measurement implies, r_p = (r_m - Δr) / (1 + kr) and eq. 6a.
+template <typename T>
+Vec3<T> PlatformFromMeasurement(const Polar<T>& measured, const T* bias) {
+  const T range = (measured.range - bias[kRange]) / (T(1.0) + bias[kRangeGain]);
+  return CartesianFromPolar(range, measured.azimuth - bias[kAzimuth], measured.elevation - bias[kElevation]);
 }
 
 // The rotation model: the exact inverse of MeasureFromEnu. `measured` may
@@ -74,10 +93,7 @@ Polar<T> MeasureFromEnu(const Vec3<T>& x_enu, const T* bias, const ReportedAttit
 template <typename T>
 Vec3<T> EnuFromMeasurementRotation(const Polar<T>& measured, const T* bias,
                                    const ReportedAttitude& att) {
-  const T range = (measured.range - bias[kRange]) / (T(1.0) + bias[kRangeGain]);
-  const Vec3<T> x_platform = CartesianFromPolar(range, measured.azimuth - bias[kAzimuth],
-                                                measured.elevation - bias[kElevation]);
-  return EnuFromPlatformBiased(bias, att) * x_platform;
+  return EnuFromPlatformBiased(bias, att) * PlatformFromMeasurement(measured, bias);
 }
 
 // What the ABCM needs of a plot besides the biases: the Cartesian point of

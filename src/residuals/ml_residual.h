@@ -20,6 +20,16 @@
 
 namespace radreg {
 
+// e from the prediction (shared with the analytic functor,
+// ml_residual_analytic.h, and batch/ml_normal_equations.h); Plot has
+// PlotGeometry's measured and sigma.
+template <typename T, class Plot>
+void MlWhitenedResidual(const Plot& g, const Polar<T>& predicted, T* residual) {
+  residual[0] = (T(g.measured.range) - predicted.range) / g.sigma[0];
+  residual[1] = WrapPi(T(g.measured.azimuth) - predicted.azimuth) / g.sigma[1];
+  residual[2] = (T(g.measured.elevation) - predicted.elevation) / g.sigma[2];
+}
+
 template <class Model, class Position = InstantPosition>
 class MlResidual {
  public:
@@ -30,10 +40,7 @@ class MlResidual {
     // Target minus radar in ECEF, then into the radar's ENU frame.
     const Vec3<T> d_ecef = position_.EcefRelative(target, g_.radar_ecef);
     const Vec3<T> x_enu = g_.ecef_from_enu.transpose().template cast<T>() * d_ecef;
-    const Polar<T> predicted = Model::Predict(g_, x_enu, bias);
-    residual[0] = (T(g_.measured.range) - predicted.range) / g_.sigma[0];
-    residual[1] = WrapPi(T(g_.measured.azimuth) - predicted.azimuth) / g_.sigma[1];
-    residual[2] = (T(g_.measured.elevation) - predicted.elevation) / g_.sigma[2];
+    MlWhitenedResidual(g_, Model::Predict(g_, x_enu, bias), residual);
     return true;
   }
 

@@ -1,0 +1,247 @@
+#include "batch/ml_normal_equations.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+#include <glog/logging.h>
+
+#include "batch/parallel_for.h"
+#include "residuals/analytic_models.h"
+#include "residuals/attitude_rotation.h"
+#include "residuals/ml_residual.h"
+
+namespace radreg {
+namespace {
+
+// Groups per chunk of the parallel accumulation (fixed: the rounding does
+// not depend on the number of threads).
+constexpr long kGroupsPerChunk = 2048;
+// Step halvings before the inner Gauss-Newton gives up on a direction.
+constexpr int kMaxHalvings = 30;
+
+// One plot of a group at a target position: whitened residual e, ∂e/∂t
+// and (optionally) ∂e/∂β of its radar's slot.
+struct PlotTerms {
+  Eigen::Vector3d e;
+  Eigen::Matrix3d jx;
+  BiasJacobian jb;
+  int slot;
+};
+
+// A group's plots at target offset t: fills terms[0..n), returns Σ |e|².
+template <class Model, class Plot>
+double EvaluateGroup(const Plot* plots, int n, const Eigen::Vector3d& t, double const* const* slot_bias,
+                     const std::vector<AttitudeRotation>& rotations, bool bias_jacobians, PlotTerms* terms) {
+  double cost = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const Plot& g = plots[k];
+    PlotTerms& out = terms[k];
+    out.slot = g.slot;
+    const double* bias = slot_bias[g.slot];
+    // As MlResidual: the block is an offset from the anchor.
+    const Eigen::Vector3d d_ecef = g.anchor_from_radar + t;
+    const Eigen::Vector3d x_enu = g.ecef_from_enu.transpose() * d_ecef;
+    Eigen::Matrix3d dx;
+    const Polar<double> predicted =
+        Model::Predict(g, x_enu, bias, &rotations[g.slot], &dx, bias_jacobians ? &out.jb : nullptr);
+    MlWhitenedResidual(g, predicted, out.e.data());
+    const Eigen::Matrix3d dt = dx * g.ecef_from_enu.transpose();
+    for (int r = 0; r < 3; ++r) {
+      out.jx.row(r) = -dt.row(r) / g.sigma[r];
+      if (bias_jacobians) out.jb.row(r) = -out.jb.row(r) / g.sigma[r];
+    }
+    cost += out.e.squaredNorm();
+  }
+  return cost;
+}
+
+// H_xx = Σ J_xᵀJ_x and J_xᵀe of a group's terms.
+void TargetNormalEquations(const PlotTerms* terms, int n, Eigen::Matrix3d* a, Eigen::Vector3d* b) {
+  a->setZero();
+  b->setZero();
+  for (int k = 0; k < n; ++k) {
+    a->noalias() += terms[k].jx.transpose() * terms[k].jx;
+    b->noalias() += terms[k].jx.transpose() * terms[k].e;
+  }
+}
+
+// H_xx⁻¹: Eigen's closed form for 3 x 3 when H_xx is safely positive
+// definite (the usual case: two or more lines of sight), the
+// pseudo-inverse should a degenerate group make it (nearly) singular.
+Eigen::Matrix3d InverseOrPseudoInverse(const Eigen::Matrix3d& a) {
+  const double scale = a.diagonal().maxCoeff();
+  if (scale > 0.0 && a.determinant() > 1e-12 * scale * scale * scale) return a.inverse();
+  return a.completeOrthogonalDecomposition().pseudoInverse();
+}
+
+}  // namespace
+
+MlNormalEquations::MlNormalEquations(const CalibrationData& data, ModelKind model, int threads)
+    : data_(data), model_(model), threads_(std::max(1, threads)), slot_of_radar_(data.radar_ids.size(), -1) {
+  group_start_.push_back(0);
+}
+
+void MlNormalEquations::Reserve(long groups, long plots) {
+  group_start_.reserve(groups + 1);
+  anchors_.reserve(groups);
+  plots_.reserve(plots);
+}
+
+void MlNormalEquations::AddGroup(const int* plots, int n, const Eigen::Vector3d& anchor_ecef) {
+  for (int k = 0; k < n; ++k) {
+    const PlotGeometry& g = data_.plots[plots[k]];
+    Plot p;
+    p.ecef_from_enu = g.ecef_from_enu;
+    p.anchor_from_radar = anchor_ecef - g.radar_ecef;
+    p.measured = g.measured;
+    std::copy(g.sigma, g.sigma + 3, p.sigma);
+    p.attitude = g.attitude;
+    p.abcm.frame = &g.abcm;
+    p.slot = g.radar;
+    plots_.push_back(p);
+  }
+  group_start_.push_back(static_cast<int>(plots_.size()));
+  anchors_.push_back(anchor_ecef);
+}
+
+void MlNormalEquations::Finish() {
+  std::vector<bool> used(data_.radar_ids.size(), false);
+  for (const Plot& p : plots_) used[p.slot] = true;
+  slot_radars_.clear();
+  for (size_t r = 0; r < used.size(); ++r) {
+    if (!used[r]) continue;
+    slot_of_radar_[r] = static_cast<int>(slot_radars_.size());
+    slot_radars_.push_back(static_cast<int>(r));
+  }
+  for (Plot& p : plots_) p.slot = slot_of_radar_[p.slot];
+  const int n = static_cast<int>(slot_radars_.size());
+  targets_.assign(anchors_.size(), Eigen::Vector3d::Zero());
+  evaluated_at_.assign(n, BiasVector{});
+  evaluated_ = false;
+  set_num_residuals(kNumBiases * n + 1);
+  mutable_parameter_block_sizes()->assign(n, kNumBiases);
+}
+
+template <class Model>
+NormalEquations MlNormalEquations::AccumulateModel(double const* const* bias, bool jacobians,
+                                                   bool at_anchors) const {
+  const int slots = static_cast<int>(slot_radars_.size());
+  // What depends on the biases only: T_p2ENU of each (stabilised) radar.
+  std::vector<AttitudeRotation> rotations(slots);
+  for (int s = 0; s < slots; ++s) rotations[s] = AttitudeRotationAt(bias[s], ReportedAttitude{});
+
+  const long groups = static_cast<long>(anchors_.size());
+  const int chunks = ChunkCount(groups, kGroupsPerChunk);
+  std::vector<NormalEquationSums> sums(chunks, NormalEquationSums(jacobians ? slots : 0));
+  int max_members = 0;
+  for (long g = 0; g < groups; ++g) max_members = std::max(max_members, group_start_[g + 1] - group_start_[g]);
+  bool same_point = evaluated_ && !at_anchors;
+  for (int s = 0; s < slots && same_point; ++s)
+    for (int b = 0; b < kNumBiases; ++b) same_point &= evaluated_at_[s][b] == bias[s][b];
+
+  ParallelForChunks(chunks, threads_, [&](int chunk) {
+    NormalEquationSums& out = sums[chunk];
+    std::vector<PlotTerms> terms(max_members), trial(max_members);
+    const long end = std::min<long>(groups, (chunk + 1) * kGroupsPerChunk);
+    for (long g = chunk * kGroupsPerChunk; g < end; ++g) {
+      const Plot* plots = plots_.data() + group_start_[g];
+      const int n = group_start_[g + 1] - group_start_[g];
+      auto evaluate = [&](const Eigen::Vector3d& t, PlotTerms* into) {
+        return EvaluateGroup<Model>(plots, n, t, bias, rotations, jacobians, into);
+      };
+      // The target for these biases: Gauss-Newton from the mean of the
+      // positions the plots imply (or from the last solution at the very
+      // same biases: the Jacobian evaluation that follows an accepted
+      // step's cost evaluation), so the result is a function of β alone.
+      Eigen::Vector3d t;
+      if (at_anchors) {
+        t.setZero();
+      } else if (same_point) {
+        t = targets_[g];
+      } else {
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        for (int k = 0; k < n; ++k) {
+          const Plot& pg = plots[k];
+          sum += pg.ecef_from_enu * Model::EnuFromPlot(pg, bias[pg.slot], &rotations[pg.slot], nullptr) -
+                 pg.anchor_from_radar;
+        }
+        t = sum / n;
+      }
+      double cost = evaluate(t, terms.data());
+      Eigen::Matrix3d a;
+      Eigen::Vector3d b;
+      TargetNormalEquations(terms.data(), n, &a, &b);
+      Eigen::Matrix3d a_inv = InverseOrPseudoInverse(a);
+      for (int it = 0; it < (at_anchors ? 0 : kMaxTargetIterations); ++it) {
+        Eigen::Vector3d step = -(a_inv * b);
+        // Stop when the next step would lower the cost by less than
+        // kTargetDecrement (Gauss-Newton's prediction, -bᵀstep).
+        if (!(-b.dot(step) > kTargetDecrement)) break;
+        bool moved = false;
+        for (int h = 0; h < kMaxHalvings; ++h, step *= 0.5) {
+          const Eigen::Vector3d t1 = t + step;
+          const double c1 = evaluate(t1, trial.data());
+          if (c1 <= cost) {
+            t = t1;
+            cost = c1;
+            std::swap(terms, trial);
+            moved = true;
+            break;
+          }
+        }
+        if (!moved) break;
+        TargetNormalEquations(terms.data(), n, &a, &b);
+        a_inv = InverseOrPseudoInverse(a);
+      }
+      if (!at_anchors) targets_[g] = t;
+      // The group's cost at its optimal target, to second order from the
+      // last iterate: s - bᵀ H_xx⁻¹ b, the constant of the reduced model.
+      const Eigen::Vector3d y = a_inv * b;
+      out.AddCost(std::max(cost - b.dot(y), 0.0));
+      if (!jacobians) continue;
+      // The Schur complement of the target block (Kaufman's reduced
+      // Gauss-Newton matrix and gradient).
+      for (int i = 0; i < n; ++i) {
+        const PlotTerms& ti = terms[i];
+        out.H(ti.slot, ti.slot).noalias() += ti.jb.transpose() * ti.jb;
+        const Eigen::Matrix<double, kNumBiases, 3> hbx_i = ti.jb.transpose() * ti.jx;
+        out.g[ti.slot].noalias() += ti.jb.transpose() * ti.e - hbx_i * y;
+        const Eigen::Matrix<double, kNumBiases, 3> z = hbx_i * a_inv;
+        for (int j = 0; j < n; ++j) {
+          const PlotTerms& tj = terms[j];
+          if (ti.slot > tj.slot) continue;
+          out.H(ti.slot, tj.slot).noalias() -= z * (tj.jb.transpose() * tj.jx).transpose();
+        }
+      }
+    }
+  });
+  if (!at_anchors) {
+    for (int s = 0; s < slots; ++s) std::copy(bias[s], bias[s] + kNumBiases, evaluated_at_[s].begin());
+    evaluated_ = true;
+  }
+  return Reduce(sums, slots, jacobians);
+}
+
+NormalEquations MlNormalEquations::Accumulate(double const* const* slot_biases, bool jacobians,
+                                              bool at_anchors) const {
+  if (model_ == ModelKind::kRotation) return AccumulateModel<RotationAnalytic>(slot_biases, jacobians, at_anchors);
+  return AccumulateModel<AbcmAnalytic>(slot_biases, jacobians, at_anchors);
+}
+
+bool MlNormalEquations::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  const int slots = static_cast<int>(slot_radars_.size());
+  bool want_jacobians = false;
+  if (jacobians != nullptr)
+    for (int s = 0; s < slots; ++s) want_jacobians |= jacobians[s] != nullptr;
+  const NormalEquations ne = Accumulate(parameters, want_jacobians);
+  if (!std::isfinite(ne.squared_norm)) return false;
+  if (!want_jacobians) {
+    CostOnlyResidual(ne.squared_norm, slots, residuals);
+    return true;
+  }
+  return CompressedResidual(ne, slots, residuals, jacobians);
+}
+
+}  // namespace radreg

@@ -1,0 +1,133 @@
+// Every maximum-likelihood residual of a calibration without a robust loss,
+// as ONE Ceres cost function over the radars' bias blocks, the target
+// positions eliminated exactly inside it (the fast path of the ML
+// formulation, BatchOptions::reference_autodiff = false).
+//
+// The ML problem is min over (β, t) of Σ |e(β, t)|² (+ the prior on β), one
+// target block t_g (3) per (target, instant) group g, e the whitened plot
+// residuals of residuals/ml_residual.h. For fixed β the groups separate, so
+//
+//   f(β) = Σ_g min_t_g Σ_{plots of g} |e(β, t_g)|²
+//
+// has the same minimum in β as the joint problem (variable projection,
+// Golub & Pereyra, SIAM J. Numer. Anal. 10(2), 1973, doi 10.1137/0710036).
+// Each evaluation solves every group's 3-parameter problem by Gauss-Newton
+// (started from the mean of the positions its plots imply at these biases,
+// so that the result is a function of β alone; steps halved while they do
+// not decrease the group's cost; stopped by kTargetDecrement), then
+// accumulates per group the Schur complement of the target block,
+//
+//   H = Σ_g (H_bb - H_bx H_xx⁻¹ H_xb),   g = Σ_g (J_bᵀe - H_bx H_xx⁻¹ J_xᵀe),
+//   s = Σ_g (|e|² - eᵀJ_x H_xx⁻¹ J_xᵀe),
+//
+// (Kaufman's Jacobian, BIT 15(1), 1975, doi 10.1007/BF01932995: the
+// reduced Gauss-Newton matrix is the information matrix with the targets
+// eliminated, exactly what batch/information.h computes), and hands them
+// to Ceres compressed (batch/normal_equations.h). Levenberg-Marquardt then
+// works in the 7 N_radar biases only: no 3 N_plots x (7 N_radar + 3 N_groups)
+// Jacobian, no Schur solver, and far fewer iterations than the joint
+// problem needs, whose LM damping of the target blocks makes its tail slow
+// (10^5 plots: 5 iterations instead of 32). Both converge to the same
+// estimate, the target positions included (tests/batch/fast_path_test.cc).
+//
+// Per plot: the analytic Jacobians of residuals/analytic_models.h, with
+// T_p2ENU and its derivatives computed once per evaluation per radar.
+// Parallel over fixed chunks of groups reduced in chunk order: the result
+// does not depend on the number of threads. Evaluations are not
+// thread-safe with each other (the last targets are kept); Ceres evaluates
+// one residual block at a time.
+//
+// Parameter blocks: the bias blocks of the radars with plots in at least
+// one group, in radar order ("slots"); residuals: 7 N_slots + 1.
+#ifndef RADREG_BATCH_ML_NORMAL_EQUATIONS_H_
+#define RADREG_BATCH_ML_NORMAL_EQUATIONS_H_
+
+#include <vector>
+
+#include <ceres/cost_function.h>
+#include <Eigen/Core>
+
+#include "batch/batch_problem.h"
+#include "batch/normal_equations.h"
+#include "batch/plot_geometry.h"
+
+namespace radreg {
+
+// Inner Gauss-Newton stop: when the next step would lower the group's
+// cost (χ², whitened) by less than this. The group's cost, gradient and
+// information are then taken from the reduced quadratic model at the last
+// iterate (cost |e|² - bᵀH_xx⁻¹b, gradient J_bᵀe - H_bx H_xx⁻¹ b with
+// b = J_xᵀe), exact to second order in that untaken step: the cost is then
+// off by about the contraction of a Gauss-Newton step (~1e-3 here) times
+// 1e-10 per group, far below Ceres' function tolerance (1e-14 of the cost).
+inline constexpr double kTargetDecrement = 1e-10;
+inline constexpr int kMaxTargetIterations = 50;
+
+class MlNormalEquations final : public ceres::CostFunction {
+ public:
+  // The data's plots must outlive this object.
+  MlNormalEquations(const CalibrationData& data, ModelKind model, int threads);
+
+  void Reserve(long groups, long plots);
+  // A (target, instant) group: its plots (indices into data.plots, one per
+  // radar) and the anchor its target block is an offset from (ECEF, m).
+  void AddGroup(const int* plots, int n, const Eigen::Vector3d& anchor_ecef);
+  void AddGroup(const std::vector<int>& plots, const Eigen::Vector3d& anchor_ecef) {
+    AddGroup(plots.data(), static_cast<int>(plots.size()), anchor_ecef);
+  }
+  // Call once after the last AddGroup.
+  void Finish();
+
+  const std::vector<int>& slot_radars() const { return slot_radars_; }
+  int num_groups() const { return static_cast<int>(anchors_.size()); }
+
+  // H (targets eliminated), g and s at the biases of the slots, each target
+  // at its optimum for them; with jacobians = false only s. at_anchors:
+  // each target at its anchor instead (no solve), where the joint problem's
+  // target blocks start: the information of an unsolved problem
+  // (`radreg observe`).
+  NormalEquations Accumulate(double const* const* slot_biases, bool jacobians, bool at_anchors = false) const;
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+  // Group g's target (ECEF, m) at the last evaluation.
+  Eigen::Vector3d TargetEcef(int g) const { return anchors_[g] + targets_[g]; }
+
+ private:
+  template <class Model>
+  NormalEquations AccumulateModel(double const* const* slot_biases, bool jacobians, bool at_anchors) const;
+
+  const CalibrationData& data_;
+  const ModelKind model_;
+  const int threads_;
+  std::vector<int> slot_of_radar_;
+  std::vector<int> slot_radars_;
+  // What the solves read of a plot, copied group by group so that they
+  // stream through memory instead of gathering from the CalibrationData
+  // (measured: the solve at 10^6 plots 1.6 times as fast).
+  struct AbcmRef {  // a const AbcmFrame& that can be default-constructed and assigned
+    const AbcmFrame* frame = nullptr;
+    operator const AbcmFrame&() const { return *frame; }
+  };
+  struct Plot {
+    Eigen::Matrix3d ecef_from_enu;      // T(L, λ)
+    Eigen::Vector3d anchor_from_radar;  // X_anchor - X_s (m, ECEF)
+    Polar<double> measured{0, 0, 0};
+    double sigma[3];
+    ReportedAttitude attitude;
+    AbcmRef abcm;  // in the CalibrationData
+    int slot;      // the radar until Finish()
+  };
+  std::vector<int> group_start_;  // into plots_, one past the end last
+  std::vector<Plot> plots_;
+  std::vector<Eigen::Vector3d> anchors_;
+  // The last evaluation: its biases and targets (offsets from the
+  // anchors), reused when the next is at the same biases.
+  mutable std::vector<Eigen::Vector3d> targets_;
+  mutable std::vector<BiasVector> evaluated_at_;
+  mutable bool evaluated_ = false;
+};
+
+}  // namespace radreg
+
+#endif  // RADREG_BATCH_ML_NORMAL_EQUATIONS_H_

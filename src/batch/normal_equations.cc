@@ -1,0 +1,67 @@
+#include "batch/normal_equations.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+
+namespace radreg {
+
+NormalEquations Reduce(const std::vector<NormalEquationSums>& chunks, int slots, bool jacobians) {
+  NormalEquations ne;
+  NormalEquationSums total(0);
+  for (const NormalEquationSums& c : chunks) {
+    total.AddCost(c.s);
+    total.AddCost(c.c);
+  }
+  ne.squared_norm = total.cost();
+  if (!jacobians) return ne;
+  const int n = kNumBiases * slots;
+  ne.jtj = Eigen::MatrixXd::Zero(n, n);
+  ne.jtr = Eigen::VectorXd::Zero(n);
+  for (const NormalEquationSums& c : chunks) {
+    for (int i = 0; i < slots; ++i) {
+      ne.jtr.segment<kNumBiases>(kNumBiases * i) += c.g[i];
+      for (int j = i; j < slots; ++j)
+        ne.jtj.block<kNumBiases, kNumBiases>(kNumBiases * i, kNumBiases * j) +=
+            c.h[static_cast<size_t>(i) * slots + j];
+    }
+  }
+  // Diagonal blocks are accumulated in full; mirror the upper triangle.
+  ne.jtj.triangularView<Eigen::StrictlyLower>() = ne.jtj.transpose();
+  return ne;
+}
+
+bool CompressedResidual(const NormalEquations& ne, int slots, double* residuals, double** jacobians) {
+  const int n = kNumBiases * slots;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(ne.jtj);
+  if (eig.info() != Eigen::Success) return false;
+  Eigen::VectorXd top = Eigen::VectorXd::Zero(n);
+  Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(n, n);  // Fᵀ = Λ^1/2 Vᵀ
+  for (int i = 0; i < n; ++i) {
+    const double lambda = eig.eigenvalues()[i];
+    if (!(lambda > 0.0)) continue;
+    const double root = std::sqrt(lambda);
+    top[i] = eig.eigenvectors().col(i).dot(ne.jtr) / root;
+    rows.row(i) = root * eig.eigenvectors().col(i).transpose();
+  }
+  std::copy(top.data(), top.data() + n, residuals);
+  residuals[n] = std::sqrt(std::max(ne.squared_norm - top.squaredNorm(), 0.0));
+  if (jacobians == nullptr) return true;
+  for (int s = 0; s < slots; ++s) {
+    if (jacobians[s] == nullptr) continue;
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, kNumBiases, Eigen::RowMajor>> j(jacobians[s], n + 1,
+                                                                                     kNumBiases);
+    j.topRows(n) = rows.middleCols(kNumBiases * s, kNumBiases);
+    j.row(n).setZero();
+  }
+  return true;
+}
+
+void CostOnlyResidual(double squared_norm, int slots, double* residuals) {
+  const int n = kNumBiases * slots;
+  std::fill(residuals, residuals + n, 0.0);
+  residuals[n] = std::sqrt(squared_norm);
+}
+
+}  // namespace radreg

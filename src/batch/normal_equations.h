@@ -1,0 +1,86 @@
+// The Gauss-Newton normal equations of a least-squares problem in the bias
+// blocks only, and their "compression" into a small Ceres residual, shared
+// by the fast path's aggregated cost functions (pairwise_normal_equations.h,
+// ml_normal_equations.h).
+//
+// For residuals r(β) with Jacobian J (m x n, n = 7 N_slots), all that
+// Levenberg-Marquardt uses is
+//
+//   H = JᵀJ,   g = Jᵀr,   s = |r|².
+//
+// CompressedResidual turns them into an (n + 1)-vector ρ and Jacobian ∂ρ
+//
+//   ρ = [ F⁺ g ; sqrt(s - |F⁺ g|²) ],   ∂ρ = [ Fᵀ ; 0 ],   F Fᵀ = H,
+//
+// with F = V Λ^1/2 from the eigen-decomposition H = V Λ Vᵀ (F⁺ g = Λ^-1/2 Vᵀ g;
+// an eigenvalue <= 0 — rounding of an exactly singular H — drops its row).
+// Then ∂ρᵀ∂ρ = H, ∂ρᵀρ = g (g is in the range of H) and |ρ|² = s, so for every
+// step δ, |ρ + ∂ρ δ|² = |r + J δ|²: cost, gradient, Gauss-Newton matrix,
+// column norms (Jacobi scaling) and model cost change of each LM iteration
+// are those of the full problem, and no m x n Jacobian is ever stored. The
+// last entry is clamped at 0 should rounding make s - |F⁺ g|² negative
+// (gᵀH⁺g <= s holds exactly). Without Jacobians (the cost of a trial step)
+// the residual is (0, ..., 0, sqrt(s)): the same norm, hence the same cost,
+// which is all the minimiser uses of it.
+//
+// A robust loss does not compress (Ceres' cost of a robustified block is
+// ρ(s)/2, not a sum of squares): callers fall back to one block per pair
+// or plot then.
+#ifndef RADREG_BATCH_NORMAL_EQUATIONS_H_
+#define RADREG_BATCH_NORMAL_EQUATIONS_H_
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "model/bias.h"
+
+namespace radreg {
+
+struct NormalEquations {
+  Eigen::MatrixXd jtj;        // H (n x n); empty when only s was asked for
+  Eigen::VectorXd jtr;        // g
+  double squared_norm = 0.0;  // s
+};
+
+// One chunk's partial sums of H (by 7x7 blocks of slot pairs; only i <= j
+// are used), g (by slot) and s, reduced in chunk order by Reduce().
+struct NormalEquationSums {
+  using Block = Eigen::Matrix<double, kNumBiases, kNumBiases>;
+  using Segment = Eigen::Matrix<double, kNumBiases, 1>;
+
+  // slots = 0: s only.
+  explicit NormalEquationSums(int slots)
+      : slots(slots), h(static_cast<size_t>(slots) * slots, Block::Zero()), g(slots, Segment::Zero()) {}
+  Block& H(int i, int j) { return h[static_cast<size_t>(i) * slots + j]; }
+  // s += v, compensated (Neumaier): the cost is compared between
+  // evaluations to 1e-14 of itself (Ceres' function tolerance), so its
+  // rounding must stay well below that however many terms it has.
+  void AddCost(double v) {
+    const double t = s + v;
+    c += std::abs(s) >= std::abs(v) ? (s - t) + v : (v - t) + s;
+    s = t;
+  }
+  double cost() const { return s + c; }
+
+  int slots;
+  std::vector<Block> h;
+  std::vector<Segment> g;
+  double s = 0.0, c = 0.0;
+};
+
+// The sum of the chunks, in order; H symmetric (upper blocks mirrored).
+NormalEquations Reduce(const std::vector<NormalEquationSums>& chunks, int slots, bool jacobians);
+
+// Writes ρ (n + 1) and, where jacobians[slot] is non-null, ∂ρ/∂β_slot
+// ((n + 1) x 7, row-major) for the normal equations of `slots` bias blocks.
+// False if the eigen-decomposition fails.
+bool CompressedResidual(const NormalEquations& ne, int slots, double* residuals, double** jacobians);
+
+// ρ = (0, ..., 0, sqrt(s)) for an evaluation without Jacobians.
+void CostOnlyResidual(double squared_norm, int slots, double* residuals);
+
+}  // namespace radreg
+
+#endif  // RADREG_BATCH_NORMAL_EQUATIONS_H_

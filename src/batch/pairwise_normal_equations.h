@@ -1,0 +1,111 @@
+// Every pairwise residual of a calibration without a robust loss, as ONE
+// Ceres cost function over the radars' bias blocks (the fast path of the
+// pairwise formulation, BatchOptions::reference_autodiff = false).
+//
+// The pairwise problem has only 7 N_radar parameters and fixed weights, so
+// all Levenberg-Marquardt needs of its 3 N_pairs residuals r(β) are
+// H = JᵀJ, g = Jᵀr and s = |r|², accumulated pair by pair with the analytic
+// Jacobians of residuals/pairwise_residual_analytic.h (groups of three or
+// more radars stacked as there) and handed to Ceres compressed
+// (batch/normal_equations.h): the same LM iterations, without ever storing
+// the 3 N_pairs x 7 N_radar Jacobian.
+//
+// Per pair, set up once: W T_a, W T_b and W (X_as - X_bs) (W the whitening);
+// per evaluation and radar: T_p2ENU and its derivatives; per plot: the
+// model's inverse and its 3 x 7 Jacobian.
+//
+// The accumulation is parallel over fixed chunks of pairs (ChunkCount,
+// batch/parallel_for.h) reduced in chunk order: the result does not depend
+// on the number of threads.
+//
+// Robust losses do not compress: BatchProblem falls back to one analytic
+// residual block per pair when a loss is set.
+//
+// Parameter blocks: the bias blocks of the radars that appear in at least
+// one pair, in radar order ("slots"); residuals: 7 N_slots + 1.
+#ifndef RADREG_BATCH_PAIRWISE_NORMAL_EQUATIONS_H_
+#define RADREG_BATCH_PAIRWISE_NORMAL_EQUATIONS_H_
+
+#include <functional>
+#include <utility>
+#include <vector>
+
+#include <ceres/cost_function.h>
+#include <Eigen/Core>
+
+#include "batch/batch_problem.h"
+#include "batch/normal_equations.h"
+#include "batch/plot_geometry.h"
+
+namespace radreg {
+
+class PairwiseNormalEquations final : public ceres::CostFunction {
+ public:
+  // The data's plots must outlive this object.
+  PairwiseNormalEquations(const CalibrationData& data, ModelKind model, int threads);
+
+  // Groups of two plots (indices into data.plots, first the reference
+  // radar's), with the whitening of each difference (3 x 3, computed in
+  // parallel by whitening(a, b)). May be called once, or AddPair per pair.
+  void AddPairs(std::vector<std::pair<int, int>> plots,
+                const std::function<Eigen::Matrix3d(int, int)>& whitening);
+  void AddPair(int plot_a, int plot_b, const Eigen::Matrix3d& whitening);
+  // A group of three or more, whitening 3(n-1) square (pairwise_residual.h).
+  void AddGroup(const std::vector<int>& plots, const Eigen::MatrixXd& whitening);
+  // Call once after the last Add: fixes the parameter blocks and sizes.
+  void Finish();
+
+  // The radars of the parameter blocks, in block order.
+  const std::vector<int>& slot_radars() const { return slot_radars_; }
+
+  // H, g and s at the biases of the slots (one 7-block per slot); with
+  // jacobians = false only s (jtj and jtr are left empty).
+  NormalEquations Accumulate(double const* const* slot_biases, bool jacobians) const;
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+  long num_pairs() const { return static_cast<long>(pairs_.size()); }
+
+ private:
+  // What the model reads of a plot (residuals/analytic_models.h), copied
+  // so that the accumulation streams through the pairs instead of gathering
+  // from the CalibrationData (measured: twice as fast at 10^6 plots).
+  struct AbcmRef {  // a const AbcmFrame& that can be default-constructed and assigned
+    const AbcmFrame* frame = nullptr;
+    operator const AbcmFrame&() const { return *frame; }
+  };
+  struct PlotView {
+    Polar<double> measured{0, 0, 0};
+    ReportedAttitude attitude;
+    AbcmRef abcm;  // in the CalibrationData
+  };
+  // A two-radar group: e = c + A x_a(β_a) - B x_b(β_b) with A = W T_a,
+  // B = W T_b, c = W (X_as - X_bs) (W the whitening, T = T(L, λ) of each
+  // plot), all set up once.
+  struct Pair {
+    PlotView a, b;
+    int slot_a, slot_b;  // radars until Finish()
+    Eigen::Matrix3d wa, wb;
+    Eigen::Vector3d c;
+  };
+  Pair MakePair(int plot_a, int plot_b, const Eigen::Matrix3d& whitening) const;
+  struct Group {
+    std::vector<const PlotGeometry*> members;
+    std::vector<int> slots;
+    Eigen::MatrixXd whitening;
+  };
+  template <class Model>
+  NormalEquations AccumulateModel(double const* const* slot_biases, bool jacobians) const;
+
+  const CalibrationData& data_;
+  const ModelKind model_;
+  const int threads_;
+  std::vector<int> slot_of_radar_;  // -1: not in any pair
+  std::vector<int> slot_radars_;
+  std::vector<Pair> pairs_;
+  std::vector<Group> groups_;
+};
+
+}  // namespace radreg
+
+#endif  // RADREG_BATCH_PAIRWISE_NORMAL_EQUATIONS_H_

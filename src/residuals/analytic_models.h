@@ -1,0 +1,247 @@
+// The two measurement models of plot_models.h (RotationModel, AbcmModel)
+// with hand-derived Jacobians, for the fast path of the batch calibrator
+// (BatchOptions::reference_autodiff = false).
+//
+// Values come from the model's own templates (model/measurement.h), called
+// with doubles; only the derivatives are written here, by the chain rule
+// through the model's pieces:
+//  - T_p2ENU and its attitude-bias derivatives from AttitudeRotation
+//    (residuals/attitude_rotation.h: EnuFromPlatformBiased with a Jet),
+//    cached per radar and iteration for a stabilised platform;
+//  - the polar <-> Cartesian partials of eq. 6a at the point itself;
+//  - the ABCM's equivalent errors (eqs. 4-5) differentiated by
+//    AbcmEquivalentErrorsAt with a Jet (they are linear in the biases).
+// tests/residuals/analytic_models_test.cc checks every Jacobian against
+// Ceres' automatic differentiation of the templated model (plot_models.h)
+// on stabilised and swaying platforms.
+//
+//   Model::EnuFromPlot(g, β, cached, d)      plot -> x_enu (m, radar ENU);
+//                                            d = ∂x_enu/∂β (3x7) if non-null
+//   Model::Predict(g, x_enu, β, cached, dx, db)
+//                                            x_enu -> predicted (r, θ, ε);
+//                                            dx = ∂/∂x_enu (3x3) if non-null,
+//                                            db = ∂/∂β if dx and db non-null
+//
+// Plot is PlotGeometry or any type with its members measured, attitude
+// and abcm (the aggregated cost functions keep compact copies of the plots
+// in the order they visit them). Bias columns follow model/bias.h.
+// `cached` is the radar's AttitudeRotation
+// at β (or null); it is used only when current, so a stale cache costs time,
+// never correctness.
+//
+// Polar partials at a point p = (x, y, z) of the platform frame, h² = x² + y²,
+// r² = h² + z² (θ = atan2(x, y) from North, ε = atan2(z, h)):
+//   ∂r/∂p = p / r,   ∂θ/∂p = (y, -x, 0) / h²,   ∂ε/∂p = (-x z / h, -y z / h, h) / r²
+// and of eq. 6a, p(r, θ, ε):
+//   ∂p/∂r = p / r,   ∂p/∂θ = (y, -x, 0),   ∂p/∂ε = (-x z / h, -y z / h, h).
+// At h = 0 (straight overhead) θ is undefined: its row (and ε's) is zero,
+// as PolarFromCartesian's guard makes it for automatic differentiation.
+#ifndef RADREG_RESIDUALS_ANALYTIC_MODELS_H_
+#define RADREG_RESIDUALS_ANALYTIC_MODELS_H_
+
+#include <cmath>
+
+#include <ceres/jet.h>
+#include <Eigen/Core>
+
+#include "batch/plot_geometry.h"
+#include "model/measurement.h"
+#include "residuals/attitude_rotation.h"
+#include "residuals/plot_models.h"
+
+namespace radreg {
+
+using BiasJacobian = Eigen::Matrix<double, 3, kNumBiases>;
+
+namespace analytic_internal {
+
+// ∂p/∂θ and ∂p/∂ε of eq. 6a at p (see the file comment).
+inline void PolarTangents(const Eigen::Vector3d& p, Eigen::Vector3d* d_azimuth, Eigen::Vector3d* d_elevation) {
+  const double h = std::sqrt(p.x() * p.x() + p.y() * p.y());
+  *d_azimuth = Eigen::Vector3d(p.y(), -p.x(), 0.0);
+  if (h > 0.0) {
+    *d_elevation = Eigen::Vector3d(-p.x() * p.z() / h, -p.y() * p.z() / h, h);
+  } else {
+    *d_elevation = Eigen::Vector3d(0.0, 0.0, 0.0);
+  }
+}
+
+// ∂(r, θ, ε)/∂p of PolarFromCartesian at p (see the file comment); the
+// range of p through *range.
+inline Eigen::Matrix3d PolarGradient(const Eigen::Vector3d& p, double* range) {
+  const double h2 = p.x() * p.x() + p.y() * p.y();
+  const double r2 = h2 + p.z() * p.z();
+  const double r = std::sqrt(r2);
+  *range = r;
+  Eigen::Matrix3d d;
+  d.row(0) = p.transpose() / r;
+  if (h2 > 0.0) {
+    const double h = std::sqrt(h2);
+    d.row(1) << p.y() / h2, -p.x() / h2, 0.0;
+    d.row(2) << -p.x() * p.z() / (h * r2), -p.y() * p.z() / (h * r2), h / r2;
+  } else {
+    d.row(1).setZero();
+    d.row(2).setZero();
+  }
+  return d;
+}
+
+// The ABCM's equivalent errors (Δθ_c, Δε_c) and their derivatives with
+// respect to the point (columns 0-2) and the attitude biases (3-5), by
+// automatic differentiation of AbcmEquivalentErrorsAt.
+inline void AbcmEquivalentErrorGradients(const Eigen::Vector3d& point, const AbcmFrame& f, const double* bias,
+                                         Eigen::Matrix<double, 2, 6>* d) {
+  using J6 = ceres::Jet<double, 6>;
+  const Vec3<J6> p(J6(point.x(), 0), J6(point.y(), 1), J6(point.z(), 2));
+  J6 b[kNumBiases];
+  for (int i = 0; i < kNumBiases; ++i) b[i] = J6(bias[i]);
+  b[kYaw].v[3] = b[kPitch].v[4] = b[kRoll].v[5] = 1.0;
+  J6 d_az, d_el;
+  AbcmEquivalentErrorsAt(p, f, b, &d_az, &d_el);
+  d->row(0) = d_az.v.transpose();
+  d->row(1) = d_el.v.transpose();
+}
+
+// The equivalent errors' derivatives with respect to the attitude biases
+// only, at the measured point (eq. 6).
+inline Eigen::Matrix<double, 2, 3> AbcmMeasuredEquivalentErrorGradient(const AbcmFrame& f, const double* bias) {
+  using J3 = ceres::Jet<double, 3>;
+  J3 b[kNumBiases];
+  for (int i = 0; i < kNumBiases; ++i) b[i] = J3(bias[i]);
+  b[kYaw].v[0] = b[kPitch].v[1] = b[kRoll].v[2] = 1.0;
+  J3 d_az, d_el;
+  AbcmEquivalentErrors(f, b, &d_az, &d_el);
+  Eigen::Matrix<double, 2, 3> d;
+  d.row(0) = d_az.v.transpose();
+  d.row(1) = d_el.v.transpose();
+  return d;
+}
+
+}  // namespace analytic_internal
+
+struct RotationAnalytic {
+  using Reference = RotationModel;
+  static constexpr const char* kName = "rotation";
+
+  // The rotation model's inverse (EnuFromMeasurementRotation):
+  //   x_enu = T(a + β_att) p,  p = PlatformFromMeasurement(m, β)
+  //         = eq. 6a at ((r_m - Δr)/(1 + kr), θ_m - Δθ, ε_m - Δε).
+  template <class Plot>
+  static Eigen::Vector3d EnuFromPlot(const Plot& g, const double* bias, const AttitudeRotation* cached,
+                                     BiasJacobian* d) {
+    const Eigen::Vector3d p = PlatformFromMeasurement(g.measured, bias);
+    AttitudeRotation scratch;
+    const AttitudeRotation& rot = PlotRotation(g.attitude, bias, cached, &scratch);
+    if (d != nullptr) {
+      const double gain = 1.0 + bias[kRangeGain];
+      const double range = p.norm();
+      Eigen::Vector3d d_az, d_el;
+      analytic_internal::PolarTangents(p, &d_az, &d_el);
+      Eigen::Matrix<double, 3, 4> dp;
+      dp.col(kRange) = -p / (range * gain);  // ∂r/∂Δr = -1/(1 + kr)
+      dp.col(kRangeGain) = -p / gain;        // ∂r/∂kr = -r/(1 + kr)
+      dp.col(kAzimuth) = -d_az;
+      dp.col(kElevation) = -d_el;
+      d->leftCols<4>().noalias() = rot.t * dp;
+      for (int k = 0; k < 3; ++k) d->col(kYaw + k).noalias() = rot.dt[k] * p;
+    }
+    return rot.t * p;
+  }
+
+  // The forward model (MeasureFromEnu): p = T(a + β_att)ᵀ x_enu,
+  //   (r, θ, ε) = MeasureFromPlatform(p, β) = ((1 + kr) |p| + Δr, θ(p) + Δθ, ε(p) + Δε).
+  template <class Plot>
+  static Polar<double> Predict(const Plot& g, const Eigen::Vector3d& x_enu, const double* bias,
+                               const AttitudeRotation* cached, Eigen::Matrix3d* dx, BiasJacobian* db) {
+    AttitudeRotation scratch;
+    const AttitudeRotation& rot = PlotRotation(g.attitude, bias, cached, &scratch);
+    const Eigen::Vector3d p = rot.t.transpose() * x_enu;
+    const Polar<double> predicted = MeasureFromPlatform(p, bias);
+    if (dx != nullptr) {
+      double range;
+      Eigen::Matrix3d dp = analytic_internal::PolarGradient(p, &range);
+      dp.row(0) *= 1.0 + bias[kRangeGain];
+      dx->noalias() = dp * rot.t.transpose();
+      if (db != nullptr) {
+        db->setZero();
+        (*db)(0, kRange) = 1.0;
+        (*db)(0, kRangeGain) = range;
+        (*db)(1, kAzimuth) = 1.0;
+        (*db)(2, kElevation) = 1.0;
+        for (int k = 0; k < 3; ++k) db->col(kYaw + k).noalias() = dp * (rot.dt[k].transpose() * x_enu);
+      }
+    }
+    return predicted;
+  }
+};
+
+struct AbcmAnalytic {
+  using Reference = AbcmModel;
+  static constexpr const char* kName = "abcm";
+
+  // The inverse ABCM (EnuFromMeasurementAbcm, eq. 6): x_enu = T(a) p,
+  //   p = eq. 6a at (r_m - Δr - kr r_m, θ_m - Δθ - Δθ_c, ε_m - Δε - Δε_c),
+  // the equivalent errors linear in β_att at the measured point.
+  template <class Plot>
+  static Eigen::Vector3d EnuFromPlot(const Plot& g, const double* bias, const AttitudeRotation* /*cached*/,
+                                     BiasJacobian* d) {
+    const Eigen::Vector3d x_enu = EnuFromMeasurementAbcm(g.measured, bias, g.abcm);
+    if (d != nullptr) {
+      const AbcmFrame& f = g.abcm;
+      const Eigen::Vector3d p = f.stabilized ? x_enu : Eigen::Vector3d(f.enu_from_reported.transpose() * x_enu);
+      const Eigen::Matrix<double, 2, 3> dc = analytic_internal::AbcmMeasuredEquivalentErrorGradient(f, bias);
+      Eigen::Vector3d d_az, d_el;
+      analytic_internal::PolarTangents(p, &d_az, &d_el);
+      const Eigen::Vector3d unit = p / p.norm();
+      BiasJacobian dp;
+      dp.col(kRange) = -unit;
+      dp.col(kRangeGain) = -f.range_measured * unit;
+      dp.col(kAzimuth) = -d_az;
+      dp.col(kElevation) = -d_el;
+      for (int k = 0; k < 3; ++k) dp.col(kYaw + k) = -d_az * dc(0, k) - d_el * dc(1, k);
+      if (f.stabilized) {
+        *d = dp;
+      } else {
+        d->noalias() = f.enu_from_reported * dp;
+      }
+    }
+    return x_enu;
+  }
+
+  // The forward ABCM at the target (MeasureFromEnuAbcmAtTarget, eqs. 3-5):
+  // p = T(a)ᵀ x_enu, (r, θ, ε) = ((1 + kr) |p| + Δr, θ(p) + Δθ + Δθ_c(p),
+  // ε(p) + Δε + Δε_c(p)).
+  template <class Plot>
+  static Polar<double> Predict(const Plot& g, const Eigen::Vector3d& x_enu, const double* bias,
+                               const AttitudeRotation* /*cached*/, Eigen::Matrix3d* dx, BiasJacobian* db) {
+    const Polar<double> predicted = MeasureFromEnuAbcmAtTarget(x_enu, bias, g.abcm);
+    if (dx != nullptr) {
+      const AbcmFrame& f = g.abcm;
+      const Eigen::Vector3d p = f.stabilized ? x_enu : Eigen::Vector3d(f.enu_from_reported.transpose() * x_enu);
+      double range;
+      Eigen::Matrix3d dp = analytic_internal::PolarGradient(p, &range);
+      Eigen::Matrix<double, 2, 6> de;
+      analytic_internal::AbcmEquivalentErrorGradients(p, f, bias, &de);
+      dp.row(0) *= 1.0 + bias[kRangeGain];
+      dp.bottomRows<2>() += de.leftCols<3>();
+      if (f.stabilized) {
+        *dx = dp;
+      } else {
+        dx->noalias() = dp * f.enu_from_reported.transpose();
+      }
+      if (db != nullptr) {
+        db->setZero();
+        (*db)(0, kRange) = 1.0;
+        (*db)(0, kRangeGain) = range;
+        (*db)(1, kAzimuth) = 1.0;
+        (*db)(2, kElevation) = 1.0;
+        db->block<2, 3>(1, kYaw) = de.rightCols<3>();
+      }
+    }
+    return predicted;
+  }
+};
+
+}  // namespace radreg
+
+#endif  // RADREG_RESIDUALS_ANALYTIC_MODELS_H_

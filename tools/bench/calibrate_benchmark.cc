@@ -1,0 +1,116 @@
+// The whole batch calibration, RunBatch (batch/calibrate.h): from the
+// prepared plots (load excluded) to the CalibrationResult, the Ceres solve,
+// the information matrix, covariance and observability report included,
+// on the synthetic problems of bench_support.h at 10^3 ... 10^6 plots.
+//
+//   BM_Calibrate/plots:P/ml:F/abcm:M/reference:R
+//     F = 1 ML, 0 pairwise; M = 1 ABCM, 0 rotation; R = 1 the reference
+//     path (BatchOptions::reference_autodiff: one auto-differentiated
+//     functor per plot or pair, recomputing everything), 0 the fast path.
+//   BM_Phases/...: the same, split into set-up (BatchProblem), solve and
+//     information matrix, as counters (seconds).
+//
+// Counters: ns_per_plot (wall), iterations (LM), peak_rss_MB (getrusage
+// ru_maxrss of the whole process: run one size per process to read it for
+// that size, e.g. --benchmark_filter='BM_Calibrate/plots:1000000/ml:0/.*').
+//
+// Build: cmake -S . -B build-bench -DRADREG_BUILD_BENCHMARKS=ON; run
+// build-bench/calibrate_benchmark; see BENCHMARKS.md.
+#include <chrono>
+
+#include <benchmark/benchmark.h>
+#include <glog/logging.h>
+
+#include "batch/calibrate.h"
+#include "batch/information.h"
+#include "bench_support.h"
+
+namespace radreg::bench {
+namespace {
+
+BatchOptions OptionsFor(const benchmark::State& state) {
+  BatchOptions o;
+  o.formulation = state.range(1) ? Formulation::kMl : Formulation::kPairwise;
+  o.model = state.range(2) ? ModelKind::kAbcm : ModelKind::kRotation;
+  o.reference_autodiff = state.range(3) != 0;
+  return o;
+}
+
+int ScansFor(int64_t plots) { return static_cast<int>(plots / (2 * kBenchTargets)); }
+
+void BM_Calibrate(benchmark::State& state) {
+  const BenchInput& in = CachedBenchInput(ScansFor(state.range(0)));
+  const BatchOptions o = OptionsFor(state);
+  const auto start = PriorMeans(in.data, in.sensors);
+  double seconds = 0;
+  int iterations = 0;
+  bool converged = true;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const CalibrationResult r = RunBatch(in.data, in.sensors, o, true, start);
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    iterations = r.iterations;
+    converged &= r.converged;
+    benchmark::DoNotOptimize(r.biases.data());
+  }
+  const double plots = static_cast<double>(in.data.plots.size());
+  state.counters["plots"] = plots;
+  state.counters["ns_per_plot"] = 1e9 * seconds / (state.iterations() * plots);
+  state.counters["lm_iterations"] = iterations;
+  state.counters["converged"] = converged;
+  state.counters["peak_rss_MB"] = PeakRssMb();
+}
+
+void BM_Phases(benchmark::State& state) {
+  const BenchInput& in = CachedBenchInput(ScansFor(state.range(0)));
+  const BatchOptions o = OptionsFor(state);
+  const auto start = PriorMeans(in.data, in.sensors);
+  double setup = 0, solve = 0, info = 0;
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  for (auto _ : state) {
+    auto t = Clock::now();
+    BatchProblem bp(in.data, in.sensors, o, start);
+    setup += since(t);
+    t = Clock::now();
+    bp.Solve();
+    solve += since(t);
+    t = Clock::now();
+    const BiasInformation bi = ComputeBiasInformation(bp);
+    info += since(t);
+    benchmark::DoNotOptimize(bi.data.data());
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["setup_s"] = setup / n;
+  state.counters["solve_s"] = solve / n;
+  state.counters["information_s"] = info / n;
+  state.counters["peak_rss_MB"] = PeakRssMb();
+}
+
+void Sizes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"plots", "ml", "abcm", "reference"});
+  for (int64_t plots : {1000, 10000, 100000, 1000000})
+    for (int ml : {0, 1})
+      for (int abcm : {0, 1})
+        for (int reference : {0, 1}) b->Args({plots, ml, abcm, reference});
+  // 10^6 plot pairs (2 x 10^6 plots), pairwise.
+  for (int abcm : {0, 1})
+    for (int reference : {0, 1}) b->Args({2000000, 0, abcm, reference});
+  b->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+}
+
+BENCHMARK(BM_Calibrate)->Apply(Sizes);
+BENCHMARK(BM_Phases)->Apply(Sizes);
+
+}  // namespace
+}  // namespace radreg::bench
+
+int main(int argc, char** argv) {
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_minloglevel = 1;  // RunBatch's INFO lines would drown the table
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
