@@ -410,13 +410,20 @@ ceres::Solver::Summary BatchProblem::Solve() {
   return summary;
 }
 
+void BatchProblem::SetBiases(const std::vector<BiasVector>& biases) {
+  CHECK_EQ(biases.size(), biases_.size());
+  for (size_t r = 0; r < biases_.size(); ++r)
+    for (int b = 0; b < kNumBiases; ++b)
+      if (!fixed_[r][b]) biases_[r][b] = biases[r][b];
+  if (attitude_cache_) attitude_cache_->Update();
+}
+
 bool BatchProblem::Usable(const PlotGeometry& g) const {
   if (options_.model != ModelKind::kAbcm) return true;
-  // The elevation in the frame the ABCM works in (platform frame of the
-  // reported attitude), from the measured point.
-  const double limit = DegToRad(options_.abcm_max_elevation_deg);
-  const double rho = std::hypot(g.abcm.x_measured.x(), g.abcm.x_measured.y());
-  return !(std::atan2(std::abs(g.abcm.x_measured.z()), rho) > limit || AbcmIsSingular(g.abcm));
+  // The model's rule (model/measurement.h, as the filters apply it): the
+  // elevation in the frame the ABCM works in (platform frame of the
+  // reported attitude), from the measured point, and not singular.
+  return AbcmUsable(g.abcm, DegToRad(options_.abcm_max_elevation_deg));
 }
 
 std::vector<int> BatchProblem::UsableMembers(const PlotGroup& group) {

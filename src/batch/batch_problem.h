@@ -126,6 +126,12 @@ class BatchProblem {
   const ceres::Problem& problem() const { return *problem_; }
 
   const std::vector<BiasVector>& biases() const { return biases_; }
+  // Moves the problem to other biases (internal units, one block per radar;
+  // fixed biases stay at the prior mean), e.g. to evaluate the information
+  // there. What depends on the biases alone (the attitude cache) is brought
+  // to them here; the set-up that the constructor derived from `start`
+  // (the ML anchors, the pairwise whitening) is not.
+  void SetBiases(const std::vector<BiasVector>& biases);
   const std::vector<std::array<bool, kNumBiases>>& fixed() const { return fixed_; }
 
   // A data residual block and, for ML, the index of its target block.
