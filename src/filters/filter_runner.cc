@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 #include <memory>
 #include <stdexcept>
 
@@ -188,6 +189,9 @@ FilterResult RunFilter(const CalibrationData& data, const Sensors& sensors, cons
 
   const auto t0 = std::chrono::steady_clock::now();
   std::unique_ptr<RegistrationFilter> filter = MakeFilter(options, layout);
+  // Every scan adds the same number of rows: reserved once, moved in (the
+  // history, not the filter, was most of a pass's time).
+  size_t rows_per_scan = 0;
   for (size_t k = 0; k < scans.size(); ++k) {
     if (!scans[k].groups.empty()) {
       const ScanMeasurement measurement(data, scans[k]);
@@ -198,10 +202,15 @@ FilterResult RunFilter(const CalibrationData& data, const Sensors& sensors, cons
                                " (t = " + std::to_string(scans[k].time_s) + " s): " + e.what());
       }
     }
-    const std::vector<HistoryRow> rows = ScanHistoryRows(layout, res.radar_ids, res.mean_range_m,
-                                                         static_cast<long>(k), scans[k].time_s,
-                                                         filter->state(), filter->covariance());
-    res.history.insert(res.history.end(), rows.begin(), rows.end());
+    std::vector<HistoryRow> rows = ScanHistoryRows(layout, res.radar_ids, res.mean_range_m,
+                                                   static_cast<long>(k), scans[k].time_s, filter->state(),
+                                                   filter->covariance());
+    if (k == 0) {
+      rows_per_scan = rows.size();
+      res.history.reserve(rows_per_scan * scans.size());
+    }
+    res.history.insert(res.history.end(), std::make_move_iterator(rows.begin()),
+                       std::make_move_iterator(rows.end()));
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   res.state = filter->state();
