@@ -57,6 +57,7 @@
 
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <ceres/jet.h>
@@ -194,6 +195,25 @@ class ScanMeasurement {
 
  private:
   ScanMeasurement() = default;
+  // T_p2ENU (EnuFromPlatformBiased) of the plot_index-th plot at `bias`,
+  // from a one-entry cache per plot that keeps the first attitude biases
+  // asked for (in an SRUKF update: the mean's, shared by the central sigma
+  // point and all those of the noise) and computes any other.
+  Eigen::Matrix3d RotationOf(int plot_index, const double* bias, const ReportedAttitude& att) const {
+    if (rotation_cache_.empty()) rotation_cache_.resize(noise_std_.size() / 3);
+    CachedRotation& c = rotation_cache_[plot_index];
+    if (c.valid && c.at[0] == bias[kYaw] && c.at[1] == bias[kPitch] && c.at[2] == bias[kRoll]) return c.t;
+    const Eigen::Matrix3d t = EnuFromPlatformBiased(bias, att);
+    if (!c.valid) c = {true, {bias[kYaw], bias[kPitch], bias[kRoll]}, t};
+    return t;
+  }
+  struct CachedRotation {
+    bool valid = false;
+    double at[3] = {0, 0, 0};
+    Eigen::Matrix3d t;
+  };
+  // Not thread-safe: a ScanMeasurement is used by one filter at a time.
+  mutable std::vector<CachedRotation> rotation_cache_;
   std::vector<std::vector<PlotGeometry>> groups_;
   Eigen::VectorXd z_;
   Eigen::VectorXd noise_std_;
@@ -205,14 +225,26 @@ template <class Model>
 void ScanMeasurement::Predict(const std::vector<BiasVector>& blocks, const Eigen::VectorXd& w,
                               Eigen::VectorXd* h) const {
   h->resize(size());
-  int row = 0, noise = 0;
+  int row = 0, noise = 0, plot_index = 0;
   for (const std::vector<PlotGeometry>& group : groups_) {
     Eigen::Vector3d reference = Eigen::Vector3d::Zero();
     for (size_t j = 0; j < group.size(); ++j, noise += 3) {
       const PlotGeometry& g = group[j];
       const double* bias = blocks[g.radar].data();
       Eigen::Vector3d p;
-      if (w.size() == 0) {
+      if constexpr (std::is_same_v<Model, RotationModel>) {
+        // EnuFromMeasurementRotation, T_p2ENU taken from the cache when the
+        // attitude biases are the mean's (the sigma points of the noise):
+        // the same operations on the same numbers, so the same bits.
+        Polar<double> m = g.measured;
+        if (w.size() != 0) {
+          m.range -= w[noise];
+          m.azimuth -= w[noise + 1];
+          m.elevation -= w[noise + 2];
+        }
+        const Eigen::Vector3d x_enu = RotationOf(plot_index, bias, g.attitude) * PlatformFromMeasurement(m, bias);
+        p = (g.radar_ecef - g.radar_ecef) + g.ecef_from_enu * x_enu;  // as PlotEcefRelative
+      } else if (w.size() == 0) {
         p = PlotEcefRelative<Model>(g, bias, g.radar_ecef);  // T x(β): X_s − X_s is exactly 0
       } else {
         // The plot as measured minus the noise sample; its ABCM frame (the
@@ -223,6 +255,7 @@ void ScanMeasurement::Predict(const std::vector<BiasVector>& blocks, const Eigen
         noisy.measured.elevation -= w[noise + 2];
         p = PlotEcefRelative<Model>(noisy, bias, g.radar_ecef);
       }
+      ++plot_index;
       if (j == 0) {
         reference = p;
       } else {
@@ -283,6 +316,7 @@ typename ScanMeasurement::Linearization ScanMeasurement::Linearize(
 template <class Model>
 ScanMeasurement ScanMeasurement::FusedGeometry(const std::vector<BiasVector>& blocks) const {
   ScanMeasurement fused = *this;
+  fused.rotation_cache_.clear();
   for (std::vector<PlotGeometry>& group : fused.groups_) {
     const Eigen::Vector3d origin = group[0].radar_ecef;
     Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
