@@ -86,20 +86,50 @@ inline Eigen::Matrix3d PolarGradient(const Eigen::Vector3d& p, double* range) {
   return d;
 }
 
-// The ABCM's equivalent errors (Δθ_c, Δε_c) and their derivatives with
-// respect to the point (columns 0-2) and the attitude biases (3-5), by
-// automatic differentiation of AbcmEquivalentErrorsAt.
+// The derivatives of the ABCM's equivalent errors (Δθ_c, Δε_c) of
+// AbcmEquivalentErrorsAt with respect to the point (columns 0-2) and the
+// attitude biases (3-5), by hand (the Jet<6> evaluation they replace was a
+// fifth of a Monte Carlo's time). With w the attitude biases (or J(a) times
+// them, unstabilised), ρ² = max(x² + y², f² r²), f = kAbcmSingularHorizontalFraction,
+// n = y z w2 − x z w1, m = x w2 + y w1:
+//   Δθ_c = −w0 + n / ρ²,   Δε_c = −m / ρ,
+//   ∂Δθ_c/∂p = ∂n/∂p / ρ² − n ∂ρ²/∂p / ρ⁴,   ∂Δε_c/∂p = −∂m/∂p / ρ + m ∂ρ²/∂p / (2 ρ³),
+//   ∂n/∂p = (−z w1, z w2, y w2 − x w1),   ∂m/∂p = (w2, w1, 0),
+//   ∂ρ²/∂p = 2 (x, y, 0), or 2 f² (x, y, z) where the floor holds;
+//   ∂(Δθ_c, Δε_c)/∂w = [−1, −x z / ρ², y z / ρ²; 0, −y / ρ, −x / ρ], times J(a).
+// Checked against automatic differentiation of the model in
+// tests/residuals/analytic_models_test.cc.
 inline void AbcmEquivalentErrorGradients(const Eigen::Vector3d& point, const AbcmFrame& f, const double* bias,
                                          Eigen::Matrix<double, 2, 6>* d) {
-  using J6 = ceres::Jet<double, 6>;
-  const Vec3<J6> p(J6(point.x(), 0), J6(point.y(), 1), J6(point.z(), 2));
-  J6 b[kNumBiases];
-  for (int i = 0; i < kNumBiases; ++i) b[i] = J6(bias[i]);
-  b[kYaw].v[3] = b[kPitch].v[4] = b[kRoll].v[5] = 1.0;
-  J6 d_az, d_el;
-  AbcmEquivalentErrorsAt(p, f, b, &d_az, &d_el);
-  d->row(0) = d_az.v.transpose();
-  d->row(1) = d_el.v.transpose();
+  // w1, w2 as AbcmEquivalentErrorsAt forms them (w0 enters Δθ_c linearly).
+  double w1 = bias[kPitch], w2 = bias[kRoll];
+  if (!f.stabilized) {
+    const Eigen::Matrix3d& j = f.attitude_jacobian;
+    w1 = j(1, 0) * bias[kYaw] + j(1, 1) * bias[kPitch] + j(1, 2) * bias[kRoll];
+    w2 = j(2, 0) * bias[kYaw] + j(2, 1) * bias[kPitch] + j(2, 2) * bias[kRoll];
+  }
+  const double x = point.x(), y = point.y(), z = point.z();
+  const double k2 = kAbcmSingularHorizontalFraction * kAbcmSingularHorizontalFraction;
+  const double h2 = x * x + y * y;
+  const double floor = k2 * (h2 + z * z);
+  const bool floored = h2 < floor;  // std::max(h2, floor) takes the floor only then
+  const double rho2 = floored ? floor : h2;
+  const double rho = std::sqrt(rho2);
+  const Eigen::Vector3d d_rho2 = floored ? Eigen::Vector3d(2 * k2 * x, 2 * k2 * y, 2 * k2 * z)
+                                         : Eigen::Vector3d(2 * x, 2 * y, 0.0);
+  const double n = y * z * w2 - x * z * w1;
+  const double m = x * w2 + y * w1;
+  const Eigen::Vector3d dn(-z * w1, z * w2, y * w2 - x * w1);
+  const Eigen::Vector3d dm(w2, w1, 0.0);
+  d->block<1, 3>(0, 0) = (dn / rho2 - n * d_rho2 / (rho2 * rho2)).transpose();
+  d->block<1, 3>(1, 0) = (-dm / rho + m * d_rho2 / (2.0 * rho2 * rho)).transpose();
+  Eigen::Matrix<double, 2, 3> dw;
+  dw << -1.0, -x * z / rho2, y * z / rho2, 0.0, -y / rho, -x / rho;
+  if (f.stabilized) {
+    d->rightCols<3>() = dw;
+  } else {
+    d->rightCols<3>().noalias() = dw * f.attitude_jacobian;
+  }
 }
 
 // The equivalent errors' derivatives with respect to the attitude biases
