@@ -8,6 +8,7 @@
 #include "batch/ml_normal_equations.h"
 #include "batch/pairwise_normal_equations.h"
 #include "batch/parallel_for.h"
+#include "batch/problem_blocks.h"
 #include "io/input_error.h"
 #include "model/angles.h"
 #include "residuals/analytic_models.h"
@@ -354,28 +355,8 @@ void BatchProblem::AddPairwiseFast() {
 void BatchProblem::AddPriorsAndManifolds(const Sensors& sensors) {
   for (size_t r = 0; r < biases_.size(); ++r) {
     const RadarSensor& s = sensors.radars[data_.sensor_index[r]];
-    ceres::Matrix a = ceres::Matrix::Zero(kNumBiases, kNumBiases);
-    ceres::Vector mean(kNumBiases);
-    bool any = false;
-    for (int b = 0; b < kNumBiases; ++b) {
-      mean[b] = s.prior_mean[b];
-      if (!s.fixed[b] && s.prior_std[b]) {
-        a(b, b) = 1.0 / *s.prior_std[b];
-        any = true;
-      }
-    }
-    if (any) {
-      prior_blocks_.push_back(
-          problem_->AddResidualBlock(new ceres::NormalPrior(a, mean), nullptr, biases_[r].data()));
-    }
-    std::vector<int> constant;
-    for (int b = 0; b < kNumBiases; ++b)
-      if (fixed_[r][b]) constant.push_back(b);
-    if (static_cast<int>(constant.size()) == kNumBiases) {
-      problem_->SetParameterBlockConstant(biases_[r].data());
-    } else if (!constant.empty()) {
-      problem_->SetManifold(biases_[r].data(), new ceres::SubsetManifold(kNumBiases, constant));
-    }
+    if (const auto prior = AddBiasPriorAndHold(problem_.get(), s, fixed_[r], biases_[r].data()))
+      prior_blocks_.push_back(*prior);
   }
 }
 

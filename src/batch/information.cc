@@ -9,35 +9,14 @@
 #include <glog/logging.h>
 
 #include "batch/ml_normal_equations.h"
+#include "batch/problem_blocks.h"
 #include "batch/pairwise_normal_equations.h"
 #include "batch/parallel_for.h"
 
 namespace radreg {
 namespace {
 
-using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-// Evaluates one residual block's Jacobians at the current values.
-// Returns the squared norm of the residuals.
-double Evaluate(const ceres::Problem& problem, ceres::ResidualBlockId id,
-                std::vector<double*>* blocks, std::vector<RowMajor>* jacobians) {
-  blocks->clear();
-  problem.GetParameterBlocksForResidualBlock(id, blocks);
-  const ceres::CostFunction* cost = problem.GetCostFunctionForResidualBlock(id);
-  const int m = cost->num_residuals();
-  jacobians->resize(blocks->size());
-  std::vector<double*> jac_ptrs(blocks->size());
-  for (size_t k = 0; k < blocks->size(); ++k) {
-    (*jacobians)[k].resize(m, cost->parameter_block_sizes()[k]);
-    jac_ptrs[k] = (*jacobians)[k].data();
-  }
-  std::vector<double> residuals(m);
-  CHECK(cost->Evaluate(blocks->data(), residuals.data(), jac_ptrs.data()))
-      << "a residual could not be evaluated";
-  double s = 0;
-  for (double r : residuals) s += r * r;
-  return s;
-}
 
 // The reference path's computation (radreg before the fast path): block
 // by block, serially, through each residual block's cost function with
@@ -50,7 +29,7 @@ BiasInformation ComputeBiasInformationReference(const BatchProblem& bp) {
   const ceres::Problem& problem = bp.problem();
 
   std::vector<double*> blocks;
-  std::vector<RowMajor> jac;
+  std::vector<RowMajorMatrix> jac;
   const auto& data_blocks = bp.data_blocks();
   for (size_t i = 0; i < data_blocks.size();) {
     const int target = data_blocks[i].target_block;
@@ -62,7 +41,7 @@ BiasInformation ComputeBiasInformationReference(const BatchProblem& bp) {
     Eigen::Matrix3d hxx = Eigen::Matrix3d::Zero();
     Eigen::MatrixXd hxb = Eigen::MatrixXd::Zero(3, n);
     for (size_t k = i; k < end; ++k) {
-      const double sq = Evaluate(problem, data_blocks[k].id, &blocks, &jac);
+      const double sq = EvaluateResidualBlock(problem, data_blocks[k].id, &blocks, &jac);
       // A robust loss weighs the block by ρ'(s) (Ceres' corrector without
       // its curvature term, which vanishes for inliers of Huber's loss).
       if (const ceres::LossFunction* loss = bp.loss()) {
@@ -100,7 +79,7 @@ BiasInformation ComputeBiasInformationReference(const BatchProblem& bp) {
   info.data = 0.5 * (info.data + info.data.transpose()).eval();
 
   for (ceres::ResidualBlockId id : bp.prior_blocks()) {
-    Evaluate(problem, id, &blocks, &jac);
+    EvaluateResidualBlock(problem, id, &blocks, &jac);
     const int radar = bp.RadarOfBlock(blocks[0]);
     CHECK_GE(radar, 0);
     info.prior.block(kNumBiases * radar, kNumBiases * radar, kNumBiases, kNumBiases) +=
@@ -260,9 +239,9 @@ BiasInformation ComputeBiasInformation(const BatchProblem& bp) {
 
   // Priors: diag(1/σ²) from each NormalPrior's A (its Jacobian).
   std::vector<double*> blocks;
-  std::vector<RowMajor> jac;
+  std::vector<RowMajorMatrix> jac;
   for (ceres::ResidualBlockId id : bp.prior_blocks()) {
-    Evaluate(bp.problem(), id, &blocks, &jac);
+    EvaluateResidualBlock(bp.problem(), id, &blocks, &jac);
     const int radar = bp.RadarOfBlock(blocks[0]);
     CHECK_GE(radar, 0);
     info.prior.block(kNumBiases * radar, kNumBiases * radar, kNumBiases, kNumBiases) +=

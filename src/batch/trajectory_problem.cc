@@ -10,6 +10,7 @@
 #include <Eigen/QR>
 #include <glog/logging.h>
 
+#include "batch/problem_blocks.h"
 #include "io/input_error.h"
 #include "model/angles.h"
 #include "residuals/plot_models.h"
@@ -21,25 +22,6 @@ template <typename F>
 auto WithModel(ModelKind kind, F&& f) {
   if (kind == ModelKind::kRotation) return f(RotationModel{});
   return f(AbcmModel{});
-}
-
-using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-void EvaluateBlock(const ceres::Problem& problem, ceres::ResidualBlockId id,
-                   std::vector<double*>* blocks, std::vector<RowMajor>* jacobians) {
-  blocks->clear();
-  problem.GetParameterBlocksForResidualBlock(id, blocks);
-  const ceres::CostFunction* cost = problem.GetCostFunctionForResidualBlock(id);
-  const int m = cost->num_residuals();
-  jacobians->resize(blocks->size());
-  std::vector<double*> ptrs(blocks->size());
-  for (size_t k = 0; k < blocks->size(); ++k) {
-    (*jacobians)[k].resize(m, cost->parameter_block_sizes()[k]);
-    ptrs[k] = (*jacobians)[k].data();
-  }
-  std::vector<double> residuals(m);
-  CHECK(cost->Evaluate(blocks->data(), residuals.data(), ptrs.data()))
-      << "a residual could not be evaluated";
 }
 
 // (mean of the clock offsets - mean at the start) / kClockGaugeS.
@@ -265,28 +247,8 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
   // Priors and held parameters.
   for (int r = 0; r < num_radars; ++r) {
     const RadarSensor& s = sensors.radars[data.sensor_index[r]];
-    ceres::Matrix a = ceres::Matrix::Zero(kNumBiases, kNumBiases);
-    ceres::Vector mean(kNumBiases);
-    bool any = false;
-    for (int b = 0; b < kNumBiases; ++b) {
-      mean[b] = s.prior_mean[b];
-      if (!s.fixed[b] && s.prior_std[b]) {
-        a(b, b) = 1.0 / *s.prior_std[b];
-        any = true;
-      }
-    }
-    if (any) {
-      prior_blocks_.push_back(
-          problem_->AddResidualBlock(new ceres::NormalPrior(a, mean), nullptr, biases_[r].data()));
-    }
-    std::vector<int> constant;
-    for (int b = 0; b < kNumBiases; ++b)
-      if (fixed_[r][b]) constant.push_back(b);
-    if (static_cast<int>(constant.size()) == kNumBiases) {
-      problem_->SetParameterBlockConstant(biases_[r].data());
-    } else if (!constant.empty()) {
-      problem_->SetManifold(biases_[r].data(), new ceres::SubsetManifold(kNumBiases, constant));
-    }
+    if (const auto prior = AddBiasPriorAndHold(problem_.get(), s, fixed_[r], biases_[r].data()))
+      prior_blocks_.push_back(*prior);
     if (!time_offset_free_[r]) {
       problem_->SetParameterBlockConstant(&time_offsets_[r]);
     } else if (s.time_offset_prior_std_s) {
@@ -359,13 +321,13 @@ BiasInformation TrajectoryProblem::Information() const {
   info.data = Eigen::MatrixXd::Zero(n, n);
   info.prior = Eigen::MatrixXd::Zero(n, n);
   std::vector<double*> blocks;
-  std::vector<RowMajor> jac;
+  std::vector<RowMajorMatrix> jac;
   for (const TargetModel& m : targets_) {
     const int nf = static_cast<int>(m.free_columns.size());
     Eigen::MatrixXd hxx = Eigen::MatrixXd::Zero(nf, nf);
     Eigen::MatrixXd hxb = Eigen::MatrixXd::Zero(nf, n);
     for (ceres::ResidualBlockId id : m.residuals) {
-      EvaluateBlock(*problem_, id, &blocks, &jac);
+      EvaluateResidualBlock(*problem_, id, &blocks, &jac);
       const int rows = static_cast<int>(jac[0].rows());
       Eigen::MatrixXd jb = Eigen::MatrixXd::Zero(rows, n);
       Eigen::MatrixXd jx(rows, nf);
@@ -394,7 +356,7 @@ BiasInformation TrajectoryProblem::Information() const {
   }
   info.data = 0.5 * (info.data + info.data.transpose()).eval();
   for (ceres::ResidualBlockId id : prior_blocks_) {
-    EvaluateBlock(*problem_, id, &blocks, &jac);
+    EvaluateResidualBlock(*problem_, id, &blocks, &jac);
     const int c = column_of_block_.at(blocks[0]);
     const int k = static_cast<int>(jac[0].cols());
     info.prior.block(c, c, k, k) += jac[0].transpose() * jac[0];

@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/plot_scene.h"
 #include "batch/ml_normal_equations.h"
 #include "batch/normal_equations.h"
 #include "batch/pairwise_normal_equations.h"
@@ -34,44 +35,9 @@ namespace {
 constexpr double kJacobianTolerance = 1e-11;
 constexpr double kResidualTolerance = 1e-12;
 
-PlotGeometry MakePlot(const Geodetic& radar, const Eigen::Vector3d& target_ecef, const BiasVector& bias,
-                      const ReportedAttitude& att, int radar_index) {
-  PlotGeometry g;
-  g.radar = radar_index;
-  g.radar_ecef = EcefFromGeodetic(radar);
-  g.ecef_from_enu = EcefFromEnuRotation(radar);
-  g.attitude = att;
-  const Eigen::Vector3d x_enu = g.ecef_from_enu.transpose() * (target_ecef - g.radar_ecef);
-  g.measured = MeasureFromEnu(x_enu, bias.data(), att);
-  g.measured.range += 40.0;  // off the model, so residuals are not zero
-  g.measured.azimuth += DegToRad(0.3);
-  g.measured.elevation -= DegToRad(0.2);
-  g.sigma[0] = 50.0;
-  g.sigma[1] = DegToRad(0.5);
-  g.sigma[2] = DegToRad(0.4);
-  g.abcm = MakeAbcmFrame(g.measured, att);
-  return g;
-}
-
-struct Scene {
-  PlotGeometry a, b, c;
-  BiasVector bias_a, bias_b, bias_c;
-  Eigen::Vector3d target;
-};
-
-Scene MakeScene(bool stabilized) {
-  Scene s;
-  s.bias_a = {300, 0.01, DegToRad(2), DegToRad(2), DegToRad(1), DegToRad(1), DegToRad(1)};
-  s.bias_b = {-120, -0.004, DegToRad(-1), DegToRad(0.5), DegToRad(-0.7), DegToRad(0.4), DegToRad(1.2)};
-  s.bias_c = {50, 0.002, DegToRad(0.3), DegToRad(-0.5), DegToRad(0.2), DegToRad(-0.3), DegToRad(0.1)};
-  const LocalEnuFrame fc({40.0, 116.0, 10.0});
-  s.target = fc.EcefFromEnu({60000, 50000, 5000});
-  const ReportedAttitude sway = stabilized ? ReportedAttitude{} : ReportedAttitude{false, 0.8, 0.05, -0.07};
-  s.a = MakePlot({40.0, 116.0, 10.0}, s.target, s.bias_a, sway, 0);
-  s.b = MakePlot({40.4, 115.8, 10.0}, s.target, s.bias_b, sway, 1);
-  s.c = MakePlot({40.2, 116.3, 30.0}, s.target, s.bias_c, sway, 2);
-  return s;
-}
+using ::radreg::testing::MakePlot;
+using ::radreg::testing::MakeScene;
+using ::radreg::testing::Scene;
 
 // Evaluates both cost functions at `params` and compares residuals and
 // every Jacobian block.
@@ -125,7 +91,7 @@ std::vector<BiasVector> BiasPoints(const BiasVector& b) {
 class AnalyticModels : public ::testing::TestWithParam<bool> {};  // stabilised?
 
 TEST_P(AnalyticModels, RotationMatchesEnuFromPlatformBiased) {
-  const Scene s = MakeScene(GetParam());
+  const Scene s = MakeScene(GetParam(), /*off_model=*/true);
   for (const BiasVector& b : BiasPoints(s.bias_a)) {
     const AttitudeRotation r = AttitudeRotationAt(b.data(), s.a.attitude);
     const Mat3<double> t = EnuFromPlatformBiased(b.data(), s.a.attitude);
@@ -138,7 +104,7 @@ TEST_P(AnalyticModels, RotationMatchesEnuFromPlatformBiased) {
 }
 
 TEST_P(AnalyticModels, MlJacobiansMatchAutomaticDifferentiation) {
-  const Scene s = MakeScene(GetParam());
+  const Scene s = MakeScene(GetParam(), /*off_model=*/true);
   InstantPosition pos;
   pos.anchor_ecef = s.target + Eigen::Vector3d(30, -20, 10);
   const double offsets[2][3] = {{-25, 15, -8}, {400, -300, 120}};
@@ -159,7 +125,7 @@ TEST_P(AnalyticModels, MlJacobiansMatchAutomaticDifferentiation) {
 }
 
 TEST_P(AnalyticModels, PairwiseJacobiansMatchAutomaticDifferentiation) {
-  const Scene s = MakeScene(GetParam());
+  const Scene s = MakeScene(GetParam(), /*off_model=*/true);
   const Eigen::Matrix3d w =
       WhiteningFromCovariance(PlotEcefCovariance(s.a, s.bias_a.data()) + PlotEcefCovariance(s.b, s.bias_b.data()));
   Eigen::MatrixXd c6 = Eigen::MatrixXd::Identity(6, 6) * 1e4;

@@ -6,6 +6,7 @@
 #include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
+#include "support/plot_scene.h"
 #include "batch/plot_geometry.h"
 #include "geodesy/geodesy.h"
 #include "model/angles.h"
@@ -15,43 +16,9 @@
 namespace radreg {
 namespace {
 
-// A plot of a target at `target_ecef` by a radar at `radar`, with `bias`,
-// measured exactly (no noise), stabilised or swaying.
-PlotGeometry MakePlot(const Geodetic& radar, const Eigen::Vector3d& target_ecef, const BiasVector& bias,
-                      const ReportedAttitude& att, int radar_index) {
-  PlotGeometry g;
-  g.radar = radar_index;
-  g.radar_ecef = EcefFromGeodetic(radar);
-  g.ecef_from_enu = EcefFromEnuRotation(radar);
-  g.attitude = att;
-  const Eigen::Vector3d x_enu = g.ecef_from_enu.transpose() * (target_ecef - g.radar_ecef);
-  g.measured = MeasureFromEnu(x_enu, bias.data(), att);
-  g.sigma[0] = 50.0;
-  g.sigma[1] = DegToRad(0.5);
-  g.sigma[2] = DegToRad(0.5);
-  g.abcm = MakeAbcmFrame(g.measured, att);
-  return g;
-}
-
-struct Scene {
-  PlotGeometry a, b, c;
-  BiasVector bias_a, bias_b, bias_c;
-  Eigen::Vector3d target;
-};
-
-Scene MakeScene(bool stabilized) {
-  Scene s;
-  s.bias_a = {300, 0.01, DegToRad(2), DegToRad(2), DegToRad(1), DegToRad(1), DegToRad(1)};
-  s.bias_b = {-120, -0.004, DegToRad(-1), DegToRad(0.5), DegToRad(-0.7), DegToRad(0.4), DegToRad(1.2)};
-  s.bias_c = {50, 0.002, DegToRad(0.3), DegToRad(-0.5), DegToRad(0.2), DegToRad(-0.3), DegToRad(0.1)};
-  const LocalEnuFrame fc({40.0, 116.0, 10.0});
-  s.target = fc.EcefFromEnu({60000, 50000, 5000});
-  const ReportedAttitude sway = stabilized ? ReportedAttitude{} : ReportedAttitude{false, 0.8, 0.05, -0.07};
-  s.a = MakePlot({40.0, 116.0, 10.0}, s.target, s.bias_a, sway, 0);
-  s.b = MakePlot({40.4, 115.8, 10.0}, s.target, s.bias_b, sway, 1);
-  s.c = MakePlot({40.2, 116.3, 30.0}, s.target, s.bias_c, sway, 2);
-  return s;
-}
+using ::radreg::testing::MakePlot;
+using ::radreg::testing::MakeScene;
+using ::radreg::testing::Scene;
 
 // Central differences of these smooth functions agree with the exact
 // derivative to ~1e-8 of the entries' scale (step ~1e-6 relative,

@@ -21,6 +21,9 @@
 #include <string>
 #include <utility>
 
+#include <benchmark/benchmark.h>
+#include <glog/logging.h>
+
 #include "batch/plot_geometry.h"
 #include "data/problem.h"
 #include "model/angles.h"
@@ -110,6 +113,18 @@ inline double PeakRssMb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_maxrss / 1024.0;
+}
+
+// The main() of every benchmark program: glog to WARNING and above (the
+// calibrator's INFO lines would drown the table), then Google Benchmark.
+inline int BenchmarkMain(int argc, char** argv) {
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_minloglevel = 1;
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
 }
 
 }  // namespace radreg::bench

@@ -105,12 +105,4 @@ BENCHMARK(BM_Phases)->Apply(Sizes);
 }  // namespace
 }  // namespace radreg::bench
 
-int main(int argc, char** argv) {
-  google::InitGoogleLogging(argv[0]);
-  FLAGS_minloglevel = 1;  // RunBatch's INFO lines would drown the table
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return radreg::bench::BenchmarkMain(argc, argv); }

@@ -53,12 +53,4 @@ BENCHMARK(BM_MonteCarlo)
 }  // namespace
 }  // namespace radreg::bench
 
-int main(int argc, char** argv) {
-  google::InitGoogleLogging(argv[0]);
-  FLAGS_minloglevel = 1;
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return radreg::bench::BenchmarkMain(argc, argv); }

@@ -207,12 +207,4 @@ BENCHMARK(BM_PairwiseAccumulateCost)->Apply(Variants);
 }  // namespace
 }  // namespace radreg::bench
 
-int main(int argc, char** argv) {
-  google::InitGoogleLogging(argv[0]);
-  FLAGS_minloglevel = 1;
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return radreg::bench::BenchmarkMain(argc, argv); }

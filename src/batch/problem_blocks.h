@@ -1,0 +1,40 @@
+// What the batch problems (batch/batch_problem.h, the per-instant ML and
+// pairwise; batch/trajectory_problem.h, the trajectory ML) do alike with
+// their ceres::Problem: a radar's bias prior and held biases, and the
+// evaluation of one residual block's Jacobians for the information matrix.
+#ifndef RADREG_BATCH_PROBLEM_BLOCKS_H_
+#define RADREG_BATCH_PROBLEM_BLOCKS_H_
+
+#include <array>
+#include <optional>
+#include <vector>
+
+#include <ceres/ceres.h>
+#include <Eigen/Core>
+
+#include "data/sensors.h"
+#include "model/bias.h"
+
+namespace radreg {
+
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// Adds to `problem` the Gaussian prior of a radar's seven biases (a
+// ceres::NormalPrior S^-1/2 (x - μ) on the biases that have a prior std and
+// are not held; none if no bias has one) and holds the biases `held` marks
+// (SubsetManifold, or the whole block constant). `bias` is its parameter
+// block of kNumBiases doubles, already in the problem. Returns the prior's
+// residual block, if any.
+std::optional<ceres::ResidualBlockId> AddBiasPriorAndHold(ceres::Problem* problem, const RadarSensor& sensor,
+                                                          const std::array<bool, kNumBiases>& held, double* bias);
+
+// Evaluates one residual block at the current parameter values: its
+// parameter blocks into `blocks` and one row-major Jacobian per block into
+// `jacobians`. Returns the squared norm of its residuals. CHECKs that the
+// cost function evaluates (it always does at values the solver accepted).
+double EvaluateResidualBlock(const ceres::Problem& problem, ceres::ResidualBlockId id, std::vector<double*>* blocks,
+                             std::vector<RowMajorMatrix>* jacobians);
+
+}  // namespace radreg
+
+#endif  // RADREG_BATCH_PROBLEM_BLOCKS_H_
