@@ -135,22 +135,9 @@ BatchProblem::BatchProblem(const CalibrationData& data, const Sensors& sensors,
 BatchProblem::~BatchProblem() = default;
 
 void BatchProblem::AddMl() {
-  // The usable plots of every group, flat, in group order.
-  std::vector<int> members;
-  std::vector<std::pair<int, int>> spans;  // (first, count) of each multi-radar group
-  members.reserve(data_.plots.size());
-  for (const PlotGroup& g : data_.groups) {
-    const int first = static_cast<int>(members.size());
-    for (int m : UsableMembers(g)) members.push_back(m);
-    const int n = static_cast<int>(members.size()) - first;
-    if (n < 2) {
-      ++single_radar_groups_;
-      members.resize(first);
-      continue;
-    }
-    ++multi_radar_groups_;
-    spans.emplace_back(first, n);
-  }
+  const FlatGroups flat = FlatUsableGroups();
+  const std::vector<int>& members = flat.members;
+  const std::vector<std::pair<int, int>>& spans = flat.spans;
   const int blocks = static_cast<int>(spans.size());
   // Anchor of each target block: the mean of the positions its plots imply
   // at the start (in parallel: each is its own).
@@ -258,29 +245,10 @@ void BatchProblem::AddPairwise() {
 }
 
 void BatchProblem::AddPairwiseFast() {
-  // The usable plots of every group, flat, in group order.
-  std::vector<int> members;
-  std::vector<std::pair<int, int>> spans;  // (first, count) of each multi-radar group
-  members.reserve(data_.plots.size());
-  for (const PlotGroup& group : data_.groups) {
-    const int first = static_cast<int>(members.size());
-    for (int m : group.members) {
-      if (Usable(data_.plots[m])) {
-        members.push_back(m);
-      } else {
-        ++plots_excluded_abcm_;
-      }
-    }
-    const int n = static_cast<int>(members.size()) - first;
-    if (n < 2) {
-      ++single_radar_groups_;
-      members.resize(first);
-      continue;
-    }
-    ++multi_radar_groups_;
-    plots_used_ += n;
-    spans.emplace_back(first, n);
-  }
+  const FlatGroups flat = FlatUsableGroups();
+  const std::vector<int>& members = flat.members;
+  const std::vector<std::pair<int, int>>& spans = flat.spans;
+  for (const auto& span : spans) plots_used_ += span.second;
   // The whitening of a group's differences, from its plots' noise at the
   // start (PlotEcefCovariance): fixed weights, as the reference.
   auto covariance = [&](int m) {
@@ -361,13 +329,7 @@ void BatchProblem::AddPriorsAndManifolds(const Sensors& sensors) {
 }
 
 ceres::Solver::Summary BatchProblem::Solve() {
-  ceres::Solver::Options o;
-  o.max_num_iterations = options_.max_iterations;
-  o.num_threads = options_.threads;
-  o.function_tolerance = options_.tolerance;
-  o.gradient_tolerance = options_.tolerance;
-  o.parameter_tolerance = options_.tolerance;
-  o.logging_type = ceres::SILENT;
+  ceres::Solver::Options o = BaseSolverOptions(options_);
   if (options_.formulation == Formulation::kMl && !target_blocks_.empty()) {
     o.linear_solver_type = ceres::DENSE_SCHUR;
     auto* ordering = new ceres::ParameterBlockOrdering;
@@ -409,6 +371,24 @@ bool BatchProblem::Usable(const PlotGeometry& g) const {
   // elevation in the frame the ABCM works in (platform frame of the
   // reported attitude), from the measured point, and not singular.
   return AbcmUsable(g.abcm, DegToRad(options_.abcm_max_elevation_deg));
+}
+
+BatchProblem::FlatGroups BatchProblem::FlatUsableGroups() {
+  FlatGroups flat;
+  flat.members.reserve(data_.plots.size());
+  for (const PlotGroup& g : data_.groups) {
+    const int first = static_cast<int>(flat.members.size());
+    for (int m : UsableMembers(g)) flat.members.push_back(m);
+    const int n = static_cast<int>(flat.members.size()) - first;
+    if (n < 2) {
+      ++single_radar_groups_;
+      flat.members.resize(first);
+      continue;
+    }
+    ++multi_radar_groups_;
+    flat.spans.emplace_back(first, n);
+  }
+  return flat;
 }
 
 std::vector<int> BatchProblem::UsableMembers(const PlotGroup& group) {

@@ -53,6 +53,7 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <ceres/ceres.h>
@@ -193,6 +194,15 @@ class BatchProblem {
   std::unordered_map<const double*, int> radar_of_block_;
   // The plots of a group the chosen model can use (counting the others).
   std::vector<int> UsableMembers(const PlotGroup& group);
+  // The usable plots of every group seen by two or more radars, flat, in
+  // group order, with the (first, count) span of each group; counts the
+  // single-radar groups, the multi-radar groups and (UsableMembers) the
+  // plots the ABCM excludes.
+  struct FlatGroups {
+    std::vector<int> members;
+    std::vector<std::pair<int, int>> spans;
+  };
+  FlatGroups FlatUsableGroups();
   bool Usable(const PlotGeometry& g) const;
 
   bool solved_ = false;

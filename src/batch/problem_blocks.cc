@@ -3,7 +3,20 @@
 #include <ceres/normal_prior.h>
 #include <glog/logging.h>
 
+#include "batch/batch_problem.h"
+
 namespace radreg {
+
+ceres::Solver::Options BaseSolverOptions(const BatchOptions& options) {
+  ceres::Solver::Options o;
+  o.max_num_iterations = options.max_iterations;
+  o.num_threads = options.threads;
+  o.function_tolerance = options.tolerance;
+  o.gradient_tolerance = options.tolerance;
+  o.parameter_tolerance = options.tolerance;
+  o.logging_type = ceres::SILENT;
+  return o;
+}
 
 std::optional<ceres::ResidualBlockId> AddBiasPriorAndHold(ceres::Problem* problem, const RadarSensor& sensor,
                                                           const std::array<bool, kNumBiases>& held, double* bias) {

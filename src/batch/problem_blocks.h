@@ -1,7 +1,8 @@
 // What the batch problems (batch/batch_problem.h, the per-instant ML and
 // pairwise; batch/trajectory_problem.h, the trajectory ML) do alike with
-// their ceres::Problem: a radar's bias prior and held biases, and the
-// evaluation of one residual block's Jacobians for the information matrix.
+// their ceres::Problem: the solver options, a radar's bias prior and held
+// biases, and the evaluation of one residual block's Jacobians for the
+// information matrix.
 #ifndef RADREG_BATCH_PROBLEM_BLOCKS_H_
 #define RADREG_BATCH_PROBLEM_BLOCKS_H_
 
@@ -16,6 +17,13 @@
 #include "model/bias.h"
 
 namespace radreg {
+
+struct BatchOptions;
+
+// The solver options both problems share: Levenberg-Marquardt with
+// BatchOptions' iteration limit, threads and (function, gradient,
+// parameter) tolerance, silent; the linear solver is each problem's own.
+ceres::Solver::Options BaseSolverOptions(const BatchOptions& options);
 
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 

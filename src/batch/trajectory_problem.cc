@@ -289,13 +289,7 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
 }
 
 ceres::Solver::Summary TrajectoryProblem::Solve() {
-  ceres::Solver::Options o;
-  o.max_num_iterations = options_.max_iterations;
-  o.num_threads = options_.threads;
-  o.function_tolerance = options_.tolerance;
-  o.gradient_tolerance = options_.tolerance;
-  o.parameter_tolerance = options_.tolerance;
-  o.logging_type = ceres::SILENT;
+  ceres::Solver::Options o = BaseSolverOptions(options_);
   if (!targets_.empty()) {
     o.linear_solver_type = ceres::DENSE_SCHUR;
     auto* ordering = new ceres::ParameterBlockOrdering;

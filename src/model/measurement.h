@@ -96,9 +96,7 @@ Polar<T> MeasureFromEnuAtAttitude(const Vec3<T>& x_enu, const T* bias, const T& 
                                   const T& pitch, const T& roll) {
   const Vec3<T> x_platform =
       EnuFromPlatform(heading + bias[kYaw], pitch + bias[kPitch], roll + bias[kRoll]).transpose() * x_enu;
-  const Polar<T> p = PolarFromCartesian(x_platform);
-  return {(T(1.0) + bias[kRangeGain]) * p.range + bias[kRange], p.azimuth + bias[kAzimuth],
-          p.elevation + bias[kElevation]};
+  return MeasureFromPlatform(x_platform, bias);
 }
 
 // The rotation model: the exact inverse of MeasureFromEnu. `measured` may

@@ -147,6 +147,18 @@ inline Eigen::Matrix<double, 2, 3> AbcmMeasuredEquivalentErrorGradient(const Abc
   return d;
 }
 
+// ∂(measurement)/∂(biases) of MeasureFromPlatform's offset biases (range,
+// gain, azimuth, elevation) at a platform-frame range `range`; the
+// attitude columns are left zero for the model to fill.
+template <class Matrix>
+void OffsetBiasJacobian(double range, Matrix* db) {
+  db->setZero();
+  (*db)(0, kRange) = 1.0;
+  (*db)(0, kRangeGain) = range;
+  (*db)(1, kAzimuth) = 1.0;
+  (*db)(2, kElevation) = 1.0;
+}
+
 }  // namespace analytic_internal
 
 struct RotationAnalytic {
@@ -193,11 +205,7 @@ struct RotationAnalytic {
       dp.row(0) *= 1.0 + bias[kRangeGain];
       dx->noalias() = dp * rot.t.transpose();
       if (db != nullptr) {
-        db->setZero();
-        (*db)(0, kRange) = 1.0;
-        (*db)(0, kRangeGain) = range;
-        (*db)(1, kAzimuth) = 1.0;
-        (*db)(2, kElevation) = 1.0;
+        analytic_internal::OffsetBiasJacobian(range, db);
         for (int k = 0; k < 3; ++k) db->col(kYaw + k).noalias() = dp * (rot.dt[k].transpose() * x_enu);
       }
     }
@@ -260,11 +268,7 @@ struct AbcmAnalytic {
         dx->noalias() = dp * f.enu_from_reported.transpose();
       }
       if (db != nullptr) {
-        db->setZero();
-        (*db)(0, kRange) = 1.0;
-        (*db)(0, kRangeGain) = range;
-        (*db)(1, kAzimuth) = 1.0;
-        (*db)(2, kElevation) = 1.0;
+        analytic_internal::OffsetBiasJacobian(range, db);
         db->block<2, 3>(1, kYaw) = de.rightCols<3>();
       }
     }
