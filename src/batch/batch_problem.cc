@@ -350,6 +350,9 @@ ceres::Solver::Summary BatchProblem::Solve() {
   if (ml_normal_ != nullptr) o.initial_trust_region_radius = kMlInitialTrustRegionRadius;
   ceres::Solver::Summary summary;
   ceres::Solve(o, problem_.get(), &summary);
+  // Then to the minimum itself (problem_blocks.h: LM stops where the cost
+  // can no longer tell points apart, ~1e-6 sigma short of it).
+  if (summary.IsSolutionUsable()) polish_ = PolishMinimum(problem_.get(), options_.threads);
   solved_ = true;
   // The cache may hold a rejected trial point: bring it to the solution.
   if (attitude_cache_) attitude_cache_->Update();

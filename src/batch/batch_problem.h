@@ -45,8 +45,11 @@
 //    check it (tests/batch/fast_path_test.cc) and to benchmark against
 //    (tools/bench).
 // At the same biases both give the same information, covariance and
-// observability to 1e-9 relative; their solutions agree to within where
-// a minimum can be located at all (1e-5 σ; see fast_path_test.cc).
+// observability to 1e-9 relative. Solve() ends with a Gauss-Newton polish
+// from gradients (PolishMinimum, batch/problem_blocks.h), so both locate
+// the minimum to ~1e-8 σ, not just to where Levenberg-Marquardt's cost
+// comparisons stop (~1e-6 σ): their solutions agree to 1e-7 σ
+// (tests/batch/fast_path_test.cc).
 #ifndef RADREG_BATCH_BATCH_PROBLEM_H_
 #define RADREG_BATCH_BATCH_PROBLEM_H_
 
@@ -61,6 +64,7 @@
 #include <Eigen/Core>
 
 #include "batch/plot_geometry.h"
+#include "batch/problem_blocks.h"
 #include "batch/trajectory_options.h"
 #include "data/sensors.h"
 #include "model/bias.h"
@@ -164,6 +168,9 @@ class BatchProblem {
   const PairwiseNormalEquations* pairwise_normal_equations() const { return pairwise_normal_; }
   const MlNormalEquations* ml_normal_equations() const { return ml_normal_; }
 
+  // The Gauss-Newton polish after the last Solve() (batch/problem_blocks.h).
+  const PolishSummary& polish() const { return polish_; }
+
   int plots_used() const { return plots_used_; }
   int plots_excluded_abcm() const { return plots_excluded_abcm_; }
   int single_radar_groups() const { return single_radar_groups_; }
@@ -206,6 +213,7 @@ class BatchProblem {
   bool Usable(const PlotGeometry& g) const;
 
   bool solved_ = false;
+  PolishSummary polish_;
   int plots_used_ = 0;
   int plots_excluded_abcm_ = 0;
   int single_radar_groups_ = 0;

@@ -174,7 +174,10 @@ NormalEquations MlNormalEquations::AccumulateModel(double const* const* bias, bo
       Eigen::Vector3d b;
       TargetNormalEquations(terms.data(), n, &a, &b);
       Eigen::Matrix3d a_inv = InverseOrPseudoInverse(a);
-      for (int it = 0; it < (at_anchors ? 0 : kMaxTargetIterations); ++it) {
+      // At the very same biases the last solution is final: the same bits
+      // as the evaluation that found it.
+      const int iterations = at_anchors || same_point ? 0 : kMaxTargetIterations;
+      for (int it = 0; it < iterations; ++it) {
         Eigen::Vector3d step = -(a_inv * b);
         // Stop when the next step would lower the cost by less than
         // kTargetDecrement (Gauss-Newton's prediction, -bᵀstep).

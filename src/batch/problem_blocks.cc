@@ -1,6 +1,12 @@
 #include "batch/problem_blocks.h"
 
+#include <algorithm>
+#include <cmath>
+
+#include <ceres/crs_matrix.h>
 #include <ceres/normal_prior.h>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 #include <glog/logging.h>
 
 #include "batch/batch_problem.h"
@@ -60,6 +66,138 @@ double EvaluateResidualBlock(const ceres::Problem& problem, ceres::ResidualBlock
   double s = 0;
   for (double r : residuals) s += r * r;
   return s;
+}
+
+// Why a polish. Levenberg-Marquardt decides each step by the cost it
+// computes, and stops when the cost no longer changes (function tolerance
+// 1e-14 of itself). Near the minimum a point d standard deviations away
+// along a determined direction costs d^2/2 more, which below d ~ 1e-6 is
+// under the rounding of a sum of thousands to millions of squares: the last
+// steps are taken or refused by rounding, and two implementations of the
+// same cost (the fast path and its reference, tests/batch/fast_path_test.cc)
+// stop 1e-6 sigma apart. The gradient is computed far more accurately than
+// the cost differences, so Gauss-Newton steps from there go on to where the
+// gradient itself is rounding: both implementations then agree to ~1e-9
+// sigma. The step solves (D H D + mu I) y = -D g, x += D y, with H = J^T J,
+// g = J^T r, D = diag(H)^-1/2 (Jacobi scaling, as Ceres' LM) and
+// mu = kPolishDamping: small enough to leave every determined direction a
+// Gauss-Newton step (eigenvalues of D H D down to ~1e-6 in radreg's
+// problems), large enough that a direction the data do not determine (no
+// prior: azimuth against yaw), where g is rounding, moves by rounding / mu
+// only, as under LM's own damping.
+namespace {
+
+constexpr double kPolishDamping = 1e-12;
+// A step may raise the cost by rounding only: its predicted decrease is
+// far below what the cost can resolve.
+constexpr double kPolishCostSlack = 1e-10;
+
+}  // namespace
+
+PolishSummary PolishMinimum(ceres::Problem* problem, int threads) {
+  PolishSummary summary;
+  ceres::Problem::EvaluateOptions eo;
+  eo.num_threads = std::max(1, threads);
+  std::vector<double*> all;
+  problem->GetParameterBlocks(&all);
+  for (double* b : all)
+    if (!problem->IsParameterBlockConstant(b)) eo.parameter_blocks.push_back(b);
+  if (eo.parameter_blocks.empty()) {
+    summary.converged = true;
+    return summary;
+  }
+  std::vector<int> offset, sizes;
+  int n = 0;
+  for (double* b : eo.parameter_blocks) {
+    offset.push_back(n);
+    sizes.push_back(problem->ParameterBlockSize(b));
+    n += problem->ParameterBlockTangentSize(b);
+  }
+
+  // x <- x0 [+] step, block by block through its manifold.
+  auto move = [&](const std::vector<std::vector<double>>& x0, const Eigen::VectorXd& step) {
+    for (size_t k = 0; k < eo.parameter_blocks.size(); ++k) {
+      double* x = eo.parameter_blocks[k];
+      const ceres::Manifold* m = problem->GetManifold(x);
+      if (m == nullptr) {
+        for (int i = 0; i < sizes[k]; ++i) x[i] = x0[k][i] + step[offset[k] + i];
+      } else {
+        CHECK(m->Plus(x0[k].data(), step.data() + offset[k], x));
+      }
+    }
+  };
+  std::vector<std::vector<double>> before(eo.parameter_blocks.size());
+  auto save = [&]() {
+    for (size_t k = 0; k < eo.parameter_blocks.size(); ++k)
+      before[k].assign(eo.parameter_blocks[k], eo.parameter_blocks[k] + sizes[k]);
+  };
+
+  using Sparse = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+  Eigen::VectorXd last_step, last_gradient;  // of the step that led here, at its start
+  bool secant_done = false;
+  for (int step = 0; step < kMaxPolishSteps; ++step) {
+    double cost = 0.0;
+    std::vector<double> gradient;
+    ceres::CRSMatrix crs;
+    CHECK(problem->Evaluate(eo, &cost, nullptr, &gradient, &crs)) << "the problem could not be evaluated";
+    CHECK_EQ(crs.num_cols, n);
+    const Eigen::Map<const Eigen::VectorXd> g(gradient.data(), n);
+    // A Gauss-Newton step can overshoot along a weak direction where the
+    // residuals' own curvature (which Gauss-Newton leaves out) is not small
+    // against the information: the directional derivative then changes
+    // sign across the step. The secant on it, from gradients alone, puts
+    // the point at the minimum along that step; then Gauss-Newton goes on.
+    if (last_step.size() == n && !secant_done) {
+      const double a = last_gradient.dot(last_step);  // < 0: a descent step
+      const double b = g.dot(last_step);
+      if (a < 0.0 && b > 0.0) {
+        const double alpha = -a / (b - a);
+        std::vector<std::vector<double>> start = before;
+        move(start, alpha * last_step);
+        secant_done = true;
+        continue;
+      }
+    }
+    secant_done = false;
+    // H = J^T J from the row-major Jacobian.
+    const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor, int>> j(
+        crs.num_rows, crs.num_cols, static_cast<int>(crs.values.size()), crs.rows.data(), crs.cols.data(),
+        crs.values.data());
+    Sparse h = (j.transpose() * j).pruned();
+    Eigen::VectorXd scale(n);
+    for (int i = 0; i < n; ++i) {
+      const double d = h.coeff(i, i);
+      scale[i] = d > 0.0 ? 1.0 / std::sqrt(d) : 0.0;  // a column without information does not move
+    }
+    Sparse a = scale.asDiagonal() * h * scale.asDiagonal();
+    for (int i = 0; i < n; ++i) a.coeffRef(i, i) += kPolishDamping;
+    const Eigen::SimplicialLDLT<Sparse> ldlt(a);
+    if (ldlt.info() != Eigen::Success) break;
+    const Eigen::VectorXd rhs = -(scale.asDiagonal() * g);
+    const Eigen::VectorXd y = ldlt.solve(rhs);
+    const Eigen::VectorXd delta = scale.asDiagonal() * y;
+    // Predicted decrease of the Gauss-Newton model: -g.delta - delta.H.delta / 2.
+    const double predicted = -g.dot(delta) - 0.5 * delta.dot(h * delta);
+    summary.last_predicted_decrease = predicted;
+    if (!(predicted >= 0.0) || !delta.allFinite()) break;
+    if (predicted < kPolishDecrease) {
+      summary.converged = true;
+      break;
+    }
+    save();
+    move(before, delta);
+    double new_cost = 0.0;
+    const bool ok = problem->Evaluate(eo, &new_cost, nullptr, nullptr, nullptr);
+    if (!ok || !(new_cost <= cost + kPolishCostSlack * std::max(1.0, cost))) {
+      for (size_t k = 0; k < eo.parameter_blocks.size(); ++k)
+        std::copy(before[k].begin(), before[k].end(), eo.parameter_blocks[k]);
+      break;
+    }
+    last_step = delta;
+    last_gradient = g;
+    ++summary.steps;
+  }
+  return summary;
 }
 
 }  // namespace radreg

@@ -43,6 +43,23 @@ std::optional<ceres::ResidualBlockId> AddBiasPriorAndHold(ceres::Problem* proble
 double EvaluateResidualBlock(const ceres::Problem& problem, ceres::ResidualBlockId id, std::vector<double*>* blocks,
                              std::vector<RowMajorMatrix>* jacobians);
 
+// Gauss-Newton steps from where Levenberg-Marquardt stopped, to locate the
+// minimum to rounding rather than to where the cost stops telling points
+// apart (see the .cc). Every parameter block that is not constant moves
+// (through its manifold). Steps stop when the Gauss-Newton model's
+// predicted decrease, in the whitened residuals' units (a step of d
+// standard deviations along a determined direction predicts d^2/2), falls
+// below kPolishDecrease, after kMaxPolishSteps, or when a step raised the
+// cost beyond rounding (undone).
+struct PolishSummary {
+  int steps = 0;                         // steps taken (kept)
+  double last_predicted_decrease = 0.0;  // of the last step computed
+  bool converged = false;                // the last predicted decrease < kPolishDecrease
+};
+inline constexpr double kPolishDecrease = 1e-16;  // a remaining step of ~1.4e-8 sigma
+inline constexpr int kMaxPolishSteps = 6;
+PolishSummary PolishMinimum(ceres::Problem* problem, int threads);
+
 }  // namespace radreg
 
 #endif  // RADREG_BATCH_PROBLEM_BLOCKS_H_

@@ -15,23 +15,23 @@
 //    to ~1e-12: only the order of the sums differs).
 //
 // 2. Solution (SolveMatches): both solvers reach the same minimum. The
-//    estimates agree to kSolveTolerance = 1e-5 of their std, the final cost
+//    estimates agree to kSolveTolerance = 1e-7 of their std, the final cost
 //    to 1e-9 of itself, the covariances and singular values at the two
-//    solutions to 1e-5 relative. Not 1e-9: a minimum is only located to
-//    where Ceres can no longer tell costs apart. Near it the cost changes by
-//    (Δ/σ)², which below Δ ~ 1e-6 σ is under the rounding of the cost
-//    itself, so the last Levenberg-Marquardt steps are taken or refused by
-//    rounding. The reference alone shows it: solved at function tolerance
-//    1e-14 (the default) and at 1e-16, on these 24 cases, its estimates
-//    differ by up to 2e-6 σ, its covariances by up to 1e-6 and its singular
-//    values by up to 1.4e-7 relative; the fast path differs from it by as
-//    much (pairwise, the same iterations in exact arithmetic: mostly
-//    ~1e-10 σ; ML, whose fast path eliminates the targets inside each
-//    evaluation and so takes other iterations, ~1e-6 σ). Without a prior
-//    the azimuth-yaw direction is undetermined and each solver leaves it
-//    where its damping did: those estimates are not compared (Δθ − Δϕ is),
-//    nor the covariances and singular values, which move with them in the
-//    rotation model (at equal biases EvaluationMatches compares them).
+//    solutions to 1e-7 relative. Levenberg-Marquardt alone locates a
+//    minimum only to where the cost can no longer tell points apart (near
+//    it the cost changes by (Δ/σ)², below the rounding of the cost itself
+//    for Δ ~ 1e-6 σ): the two paths stopped up to 1e-5 σ apart. The
+//    Gauss-Newton polish that follows (PolishMinimum, batch/problem_blocks.h)
+//    works from gradients and stops at a remaining step of ~1.4e-8 σ;
+//    measured on these 24 cases: at most 3e-8 σ apart (pairwise ~1e-13 σ,
+//    their iterations being the same in exact arithmetic; ML, whose fast
+//    path eliminates the targets inside each evaluation, ~1e-8 σ). In
+//    relative terms that is below 1e-9 of the estimates except where an
+//    estimate is itself near zero. Without a prior the azimuth-yaw
+//    direction is undetermined and each solver leaves it where its damping
+//    did: those estimates are not compared (Δθ − Δϕ is), nor the
+//    covariances and singular values, which move with them in the rotation
+//    model (at equal biases EvaluationMatches compares them).
 #include <cmath>
 #include <string>
 #include <tuple>
@@ -48,7 +48,8 @@ namespace radreg {
 namespace {
 
 constexpr double kTolerance = 1e-9;
-constexpr double kSolveTolerance = 1e-5;  // of the std; relative for covariances and singular values
+constexpr double kSolveTolerance = 1e-7;  // of the std; relative for covariances and singular values
+constexpr double kUndeterminedTolerance = 1e-5;  // Δθ − Δϕ without a prior (see SolveMatches)
 
 struct Case {
   std::string problem;
@@ -175,8 +176,11 @@ TEST_P(FastPath, SolveMatches) {
     d[a.space.Find(r, kYaw)] = -1.0;
     const auto s = a.posterior.Std(d);
     if (!s) continue;
+    // Without a prior Δθ − Δϕ depends (at second order, through the
+    // rotation model's nonlinearity) on where the undetermined yaw was
+    // left, which differs between the solvers: there 1e-5 of its std.
     EXPECT_NEAR(b.biases[r][kAzimuth] - b.biases[r][kYaw], a.biases[r][kAzimuth] - a.biases[r][kYaw],
-                kSolveTolerance * *s)
+                (GetParam().prior ? kSolveTolerance : kUndeterminedTolerance) * *s)
         << in.data.radar_ids[r] << " azimuth - yaw";
   }
   if (GetParam().prior) {
