@@ -87,7 +87,7 @@ double EvaluateResidualBlock(const ceres::Problem& problem, ceres::ResidualBlock
 // only, as under LM's own damping.
 namespace {
 
-constexpr double kPolishDamping = 1e-12;
+constexpr double kPolishDamping = 1e-8;
 // A step may raise the cost by rounding only: its predicted decrease is
 // far below what the cost can resolve.
 constexpr double kPolishCostSlack = 1e-10;
