@@ -87,7 +87,7 @@ auto WithAnalyticModel(ModelKind kind, F&& f) {
 }
 
 // See Solve().
-constexpr double kMlInitialTrustRegionRadius = 1e8;
+constexpr double kFastPathInitialTrustRegionRadius = 1e8;
 
 // W = L^-1 for a 3x3 covariance L Lᵀ (WhiteningFromCovariance without
 // dynamic matrices).
@@ -339,15 +339,17 @@ ceres::Solver::Summary BatchProblem::Solve() {
   } else {
     o.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   }
-  // The fast ML path works in the biases alone (the targets solved inside
+  // The fast paths work in the biases alone (ML: the targets solved inside
   // each evaluation), where LM's default start (radius 1e4: damping 1e-4 of
   // the Jacobi-scaled diagonal) holds back the weak directions (eigenvalues
   // ~1e-6 of the largest) for some ten iterations while the radius grows;
-  // starting near Gauss-Newton takes half the iterations to the same
-  // minimum (10^5 plots: 5 instead of 10). A bad step is refused and the
-  // radius shrinks as usual. The pairwise path keeps Ceres' default: its
-  // iterations are then those of the reference, step for step.
-  if (ml_normal_ != nullptr) o.initial_trust_region_radius = kMlInitialTrustRegionRadius;
+  // starting near Gauss-Newton takes about half the iterations to the same
+  // minimum (ML 10^5 plots: 5 instead of 10; pairwise 10^6 pairs: 7
+  // instead of 11). A bad step is refused and the radius shrinks as usual.
+  // The two starts stop LM at different points of the flat bottom; the
+  // polish below takes both to the minimum.
+  if (ml_normal_ != nullptr || pairwise_normal_ != nullptr)
+    o.initial_trust_region_radius = kFastPathInitialTrustRegionRadius;
   ceres::Solver::Summary summary;
   ceres::Solve(o, problem_.get(), &summary);
   // Then to the minimum itself (problem_blocks.h: LM stops where the cost

@@ -34,18 +34,25 @@ NormalEquations Reduce(const std::vector<NormalEquationSums>& chunks, int slots,
 
 bool CompressedResidual(const NormalEquations& ne, int slots, double* residuals, double** jacobians) {
   const int n = kNumBiases * slots;
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(ne.jtj);
+  // Decomposed Jacobi-scaled, H = D⁻¹ (V Λ Vᵀ) D⁻¹ with D = diag(H)^-1/2,
+  // F = D⁻¹ V Λ^1/2: the rounding of the decomposition is then relative to
+  // the scaled matrix, whose condition number is that of the problem, not of
+  // its units (metres next to radians: 1e11 unscaled, 1e4 scaled on chen2012).
+  Eigen::VectorXd d(n);
+  for (int i = 0; i < n; ++i) d[i] = ne.jtj(i, i) > 0.0 ? 1.0 / std::sqrt(ne.jtj(i, i)) : 1.0;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.asDiagonal() * ne.jtj * d.asDiagonal());
   if (eig.info() != Eigen::Success) return false;
+  const Eigen::VectorXd scaled_g = d.cwiseProduct(ne.jtr);
   Eigen::VectorXd top = Eigen::VectorXd::Zero(n);
-  Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(n, n);  // Fᵀ = Λ^1/2 Vᵀ
+  Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(n, n);  // Fᵀ = Λ^1/2 Vᵀ D⁻¹
   for (int i = 0; i < n; ++i) {
     const double lambda = eig.eigenvalues()[i];
     if (!(lambda > 0.0)) continue;
     const double root = std::sqrt(lambda);
-    top[i] = eig.eigenvectors().col(i).dot(ne.jtr) / root;
-    rows.row(i) = root * eig.eigenvectors().col(i).transpose();
+    top[i] = eig.eigenvectors().col(i).dot(scaled_g) / root;
+    rows.row(i) = root * eig.eigenvectors().col(i).transpose() * d.cwiseInverse().asDiagonal();
   }
-  std::copy(top.data(), top.data() + n, residuals);
+  Eigen::Map<Eigen::VectorXd>(residuals, n) = top;
   residuals[n] = std::sqrt(std::max(ne.squared_norm - top.squaredNorm(), 0.0));
   if (jacobians == nullptr) return true;
   for (int s = 0; s < slots; ++s) {

@@ -12,8 +12,11 @@
 //
 //   ρ = [ F⁺ g ; sqrt(s - |F⁺ g|²) ],   ∂ρ = [ Fᵀ ; 0 ],   F Fᵀ = H,
 //
-// with F = V Λ^1/2 from the eigen-decomposition H = V Λ Vᵀ (F⁺ g = Λ^-1/2 Vᵀ g;
-// an eigenvalue <= 0 — rounding of an exactly singular H — drops its row).
+// with F = D⁻¹ V Λ^1/2 from the eigen-decomposition of the Jacobi-scaled
+// D H D = V Λ Vᵀ, D = diag(H)^-1/2 (F⁺ g = Λ^-1/2 Vᵀ D g; an eigenvalue
+// <= 0 — rounding of an exactly singular H — drops its row; scaled, the
+// decomposition's rounding follows the problem's conditioning, not its
+// units').
 // Then ∂ρᵀ∂ρ = H, ∂ρᵀρ = g (g is in the range of H) and |ρ|² = s, so for every
 // step δ, |ρ + ∂ρ δ|² = |r + J δ|²: cost, gradient, Gauss-Newton matrix,
 // column norms (Jacobi scaling) and model cost change of each LM iteration

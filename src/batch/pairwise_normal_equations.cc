@@ -177,9 +177,17 @@ NormalEquations PairwiseNormalEquations::AccumulateModel(double const* const* bi
 }
 
 NormalEquations PairwiseNormalEquations::Accumulate(double const* const* slot_biases,
-                                                                             bool jacobians) const {
-  if (model_ == ModelKind::kRotation) return AccumulateModel<RotationAnalytic>(slot_biases, jacobians);
-  return AccumulateModel<AbcmAnalytic>(slot_biases, jacobians);
+                                                    bool /*jacobians*/) const {
+  const int slots = static_cast<int>(slot_radars_.size());
+  std::vector<double> at(static_cast<size_t>(slots) * kNumBiases);
+  for (int s = 0; s < slots; ++s) std::copy(slot_biases[s], slot_biases[s] + kNumBiases, at.begin() + kNumBiases * s);
+  const std::lock_guard<std::mutex> lock(kept_mutex_);
+  if (at != kept_at_) {
+    kept_ = model_ == ModelKind::kRotation ? AccumulateModel<RotationAnalytic>(slot_biases, true)
+                                           : AccumulateModel<AbcmAnalytic>(slot_biases, true);
+    kept_at_ = std::move(at);
+  }
+  return kept_;
 }
 
 bool PairwiseNormalEquations::Evaluate(double const* const* parameters, double* residuals,

@@ -27,6 +27,7 @@
 #define RADREG_BATCH_PAIRWISE_NORMAL_EQUATIONS_H_
 
 #include <functional>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -59,7 +60,16 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   const std::vector<int>& slot_radars() const { return slot_radars_; }
 
   // H, g and s at the biases of the slots (one 7-block per slot); with
-  // jacobians = false only s (jtj and jtr are left empty).
+  // jacobians = false only s is needed (jtj and jtr may be left empty).
+  //
+  // An evaluation without Jacobians (Levenberg-Marquardt's trial point)
+  // computes them all the same and keeps them: a step is nearly always
+  // accepted, and the Jacobian evaluation at the accepted point that Ceres
+  // asks for next (and the information matrix at the solution) is then
+  // the kept one. A trial costs 1.6x a cost-only pass; each accepted
+  // iteration saves a whole pass. Not a change of results: the kept
+  // normal equations are those a fresh evaluation at the same biases (bit
+  // for bit) computes.
   NormalEquations Accumulate(double const* const* slot_biases, bool jacobians) const;
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
@@ -96,6 +106,12 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   };
   template <class Model>
   NormalEquations AccumulateModel(double const* const* slot_biases, bool jacobians) const;
+
+  // The last evaluation (see Accumulate): at `kept_at_` (the slots' biases
+  // in slot order), complete with H and g.
+  mutable std::mutex kept_mutex_;
+  mutable std::vector<double> kept_at_;
+  mutable NormalEquations kept_;
 
   const CalibrationData& data_;
   const ModelKind model_;

@@ -1,11 +1,14 @@
 // End-to-end tests of the batch calibrator on simulated chen2012 runs.
 #include "batch/calibrate.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 
 #include <ceres/covariance.h>
+#include <Eigen/SVD>
 #include <gtest/gtest.h>
 
 #include "batch/information.h"
@@ -204,7 +207,8 @@ TEST(Observe, Chen2012NullSpaceAndWeakestDirection) {
 }
 
 // The Schur-eliminated information matrix is the inverse of Ceres' own
-// covariance of the biases (target blocks included in Ceres' problem).
+// covariance of the biases (of the fast path's reduced problem, whose cost
+// function eliminates the targets itself).
 TEST(Information, MatchesCeresCovariance) {
   const Problem p = LoadProblem("chen2012.json");
   const SimulatedRun run = Simulate(p, 3, SimulationOptions{});
@@ -235,10 +239,22 @@ TEST(Information, MatchesCeresCovariance) {
       for (int a = 0; a < 7; ++a)
         for (int c = 0; c < 7; ++c) theirs(7 * i + a, 7 * j + c) = tmp[7 * a + c];
     }
+  // Both invert the same information by different routes (ours: the
+  // matrix; Ceres: an SVD of the fast path's compressed Jacobian, whose
+  // rows come from an eigen-decomposition of the Jacobi-scaled H,
+  // batch/normal_equations.h): they agree to the rounding of an inverse,
+  // eps times the scaled matrix's condition number.
+  const Eigen::MatrixXd full = info.data + info.prior;
+  const Eigen::VectorXd d = full.diagonal().cwiseSqrt().cwiseInverse();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(d.asDiagonal() * full * d.asDiagonal());
+  const double condition = svd.singularValues()[0] / svd.singularValues()[13];
+  const double tolerance = std::max(1e-9, 100 * condition * std::numeric_limits<double>::epsilon());
+  RecordProperty("condition", std::to_string(condition));
+  EXPECT_LT(tolerance, 1e-6) << "the scaled information is not that ill-conditioned: a bug";
   for (int i = 0; i < 14; ++i)
     for (int j = 0; j < 14; ++j) {
       const double scale = std::sqrt(theirs(i, i) * theirs(j, j));
-      EXPECT_NEAR(ours(i, j), theirs(i, j), 1e-6 * scale) << i << "," << j;
+      EXPECT_NEAR(ours(i, j), theirs(i, j), tolerance * scale) << i << "," << j;
     }
 }
 

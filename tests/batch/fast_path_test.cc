@@ -49,7 +49,7 @@ namespace {
 
 constexpr double kTolerance = 1e-9;
 constexpr double kSolveTolerance = 1e-7;  // of the std; relative for covariances and singular values
-constexpr double kUndeterminedTolerance = 1e-5;  // Δθ − Δϕ without a prior (see SolveMatches)
+constexpr double kUndeterminedTolerance = 1e-4;  // Δθ − Δϕ without a prior (see SolveMatches)
 
 struct Case {
   std::string problem;
@@ -176,9 +176,11 @@ TEST_P(FastPath, SolveMatches) {
     d[a.space.Find(r, kYaw)] = -1.0;
     const auto s = a.posterior.Std(d);
     if (!s) continue;
-    // Without a prior Δθ − Δϕ depends (at second order, through the
-    // rotation model's nonlinearity) on where the undetermined yaw was
-    // left, which differs between the solvers: there 1e-5 of its std.
+    // Without a prior Δθ − Δϕ is constant only to first order along the
+    // undetermined direction (azimuth turns about the platform's axis,
+    // tilted ~1° by the pitch and roll biases, yaw about Up), so it moves
+    // with where each solver left the yaw: there 1e-4 of its std (measured
+    // 4e-5 with the fast path's LM started near Gauss-Newton).
     EXPECT_NEAR(b.biases[r][kAzimuth] - b.biases[r][kYaw], a.biases[r][kAzimuth] - a.biases[r][kYaw],
                 (GetParam().prior ? kSolveTolerance : kUndeterminedTolerance) * *s)
         << in.data.radar_ids[r] << " azimuth - yaw";
