@@ -253,7 +253,7 @@ void BatchProblem::AddPairwiseFast() {
   // start (PlotEcefCovariance): fixed weights, as the reference.
   auto covariance = [&](int m) {
     const PlotGeometry& g = data_.plots[m];
-    return PlotEcefCovariance(g, biases_[g.radar].data());
+    return PlotEcefCovarianceAnalytic(g, biases_[g.radar].data(), attitude_cache_->rotation(g.radar));
   };
   auto pair_whitening = [&](int a, int b) { return Whitening3(covariance(a) + covariance(b)); };
   auto group_whitening = [&](int first, int n) {

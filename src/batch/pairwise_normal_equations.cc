@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include <glog/logging.h>
 
@@ -19,12 +20,40 @@ constexpr long kGroupsPerChunk = 256;
 
 using RowJacobian = Eigen::Matrix<double, Eigen::Dynamic, kNumBiases>;
 
-// The upper triangle of h += dᵀd (Reduce mirrors it): 84 multiply-adds
-// instead of 147 for a diagonal block.
-inline void AddGramUpper(const BiasJacobian& d, NormalEquationSums::Block* h) {
-  for (int j = 0; j < kNumBiases; ++j)
-    for (int i = 0; i <= j; ++i) (*h)(i, j) += d(0, i) * d(0, j) + d(1, i) * d(1, j) + d(2, i) * d(2, j);
-}
+// Pairs stacked before their rows are multiplied into H: 96 x 14 rows, 10 kB.
+constexpr int kPairsPerProduct = 32;
+
+// The Jacobian rows and residuals of up to kPairsPerProduct pairs of one
+// (slot_a, slot_b), added to a chunk's sums as H += JᵀJ, g += Jᵀe.
+struct PairRows {
+  PairRows(int a, int b) : slot_a(a), slot_b(b) {}
+  void AddTo(NormalEquationSums* out) {
+    if (pairs == 0) return;
+    const int m = 3 * pairs;
+    // Dynamic-size views, so that Eigen takes its matrix-product kernel.
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jm(
+        j.data(), m, 2 * kNumBiases);
+    const Eigen::Map<const Eigen::VectorXd> em(e.data(), m);
+    Eigen::Matrix<double, 2 * kNumBiases, 2 * kNumBiases> h;
+    h.noalias() = jm.transpose() * jm;
+    Eigen::Matrix<double, 2 * kNumBiases, 1> g;
+    g.noalias() = jm.transpose() * em;
+    out->H(slot_a, slot_a) += h.topLeftCorner<kNumBiases, kNumBiases>();
+    out->H(slot_b, slot_b) += h.bottomRightCorner<kNumBiases, kNumBiases>();
+    if (slot_a < slot_b) {
+      out->H(slot_a, slot_b) += h.topRightCorner<kNumBiases, kNumBiases>();
+    } else {
+      out->H(slot_b, slot_a) += h.bottomLeftCorner<kNumBiases, kNumBiases>();
+    }
+    out->g[slot_a] += g.head<kNumBiases>();
+    out->g[slot_b] += g.tail<kNumBiases>();
+    pairs = 0;
+  }
+  int slot_a, slot_b;
+  int pairs = 0;
+  Eigen::Matrix<double, 3 * kPairsPerProduct, 2 * kNumBiases, Eigen::RowMajor> j;
+  Eigen::Matrix<double, 3 * kPairsPerProduct, 1> e;
+};
 
 }  // namespace
 
@@ -36,8 +65,10 @@ PairwiseNormalEquations::Pair PairwiseNormalEquations::MakePair(int plot_a, int 
   const PlotGeometry& a = data_.plots[plot_a];
   const PlotGeometry& b = data_.plots[plot_b];
   // Slots are renumbered in radar order by Finish(); until then they hold radars.
-  return {{a.measured, a.attitude, {&a.abcm}},
-          {b.measured, b.attitude, {&b.abcm}},
+  const DirectionCosines da = DirectionCosinesOf(a.measured.azimuth, a.measured.elevation);
+  const DirectionCosines db = DirectionCosinesOf(b.measured.azimuth, b.measured.elevation);
+  return {{a.measured, da, a.attitude, {&a.abcm}},
+          {b.measured, db, b.attitude, {&b.abcm}},
           a.radar,
           b.radar,
           whitening * a.ecef_from_enu,
@@ -102,7 +133,22 @@ NormalEquations PairwiseNormalEquations::AccumulateModel(double const* const* bi
   const int slots = static_cast<int>(slot_radars_.size());
   // What depends on the biases only: T_p2ENU of each (stabilised) radar.
   std::vector<AttitudeRotation> rotations(slots);
-  for (int s = 0; s < slots; ++s) rotations[s] = AttitudeRotationAt(bias[s], ReportedAttitude{});
+  std::vector<DirectionCosines> angle_biases(slots);  // of (Δθ, Δε)
+  for (int s = 0; s < slots; ++s) {
+    rotations[s] = AttitudeRotationAt(bias[s], ReportedAttitude{});
+    angle_biases[s] = DirectionCosinesOf(bias[s][kAzimuth], bias[s][kElevation]);
+  }
+  // A plot's position in its radar's ENU frame (and ∂/∂β into *d): the
+  // rotation model from the kept direction cosines, no sine per plot.
+  auto enu = [&](const PlotView& v, int slot, BiasJacobian* d) -> Eigen::Vector3d {
+    if constexpr (std::is_same_v<Model, RotationAnalytic>) {
+      return RotationAnalytic::EnuFromPlatformPoint(
+          PlatformFromMeasurement(v.measured.range, v.direction, angle_biases[slot], bias[slot]), v.attitude,
+          bias[slot], &rotations[slot], d);
+    } else {
+      return Model::EnuFromPlot(v, bias[slot], &rotations[slot], d);
+    }
+  };
 
   const int pair_chunks = ChunkCount(static_cast<long>(pairs_.size()), kPairsPerChunk);
   const int group_chunks = ChunkCount(static_cast<long>(groups_.size()), kGroupsPerChunk);
@@ -113,27 +159,32 @@ NormalEquations PairwiseNormalEquations::AccumulateModel(double const* const* bi
       const long begin = chunk * kPairsPerChunk;
       const long end = std::min<long>(begin + kPairsPerChunk, static_cast<long>(pairs_.size()));
       BiasJacobian ja, jb;
+      // The pairs' Jacobian rows [∂e/∂β_a | ∂e/∂β_b] and residuals, stacked
+      // per radar pair and added to H and g kPairsPerProduct at a time as
+      // one matrix product (Eigen's blocked, vectorised kernel instead of
+      // 3 x 14 x 14 scalar products per pair).
+      std::vector<PairRows> stacks;
+      auto stack_for = [&](int sa, int sb) -> PairRows& {
+        for (PairRows& r : stacks)
+          if (r.slot_a == sa && r.slot_b == sb) return r;
+        stacks.emplace_back(sa, sb);
+        return stacks.back();
+      };
       for (long i = begin; i < end; ++i) {
         const Pair& p = pairs_[i];
-        const Eigen::Vector3d xa =
-            Model::EnuFromPlot(p.a, bias[p.slot_a], &rotations[p.slot_a], jacobians ? &ja : nullptr);
-        const Eigen::Vector3d xb =
-            Model::EnuFromPlot(p.b, bias[p.slot_b], &rotations[p.slot_b], jacobians ? &jb : nullptr);
+        const Eigen::Vector3d xa = enu(p.a, p.slot_a, jacobians ? &ja : nullptr);
+        const Eigen::Vector3d xb = enu(p.b, p.slot_b, jacobians ? &jb : nullptr);
         const Eigen::Vector3d e = p.c + p.wa * xa - p.wb * xb;
         out.AddCost(e.squaredNorm());
         if (!jacobians) continue;
-        const BiasJacobian da = p.wa * ja;
-        const BiasJacobian db = -(p.wb * jb);
-        AddGramUpper(da, &out.H(p.slot_a, p.slot_a));
-        AddGramUpper(db, &out.H(p.slot_b, p.slot_b));
-        if (p.slot_a < p.slot_b) {
-          out.H(p.slot_a, p.slot_b).noalias() += da.transpose() * db;
-        } else {
-          out.H(p.slot_b, p.slot_a).noalias() += db.transpose() * da;
-        }
-        out.g[p.slot_a].noalias() += da.transpose() * e;
-        out.g[p.slot_b].noalias() += db.transpose() * e;
+        PairRows& rows = stack_for(p.slot_a, p.slot_b);
+        const int row = 3 * rows.pairs;
+        rows.j.block<3, kNumBiases>(row, 0).noalias() = p.wa * ja;
+        rows.j.block<3, kNumBiases>(row, kNumBiases).noalias() = -(p.wb * jb);
+        rows.e.segment<3>(row) = e;
+        if (++rows.pairs == kPairsPerProduct) rows.AddTo(&out);
       }
+      for (PairRows& rows : stacks) rows.AddTo(&out);
       return;
     }
     const long begin = (chunk - pair_chunks) * kGroupsPerChunk;

@@ -35,6 +35,7 @@
 #include <Eigen/Core>
 
 #include "batch/batch_problem.h"
+#include "batch/bulk_allocator.h"
 #include "batch/normal_equations.h"
 #include "batch/plot_geometry.h"
 
@@ -80,12 +81,15 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   // What the model reads of a plot (residuals/analytic_models.h), copied
   // so that the accumulation streams through the pairs instead of gathering
   // from the CalibrationData (measured: twice as fast at 10^6 plots).
+  // Default construction leaves every member uninitialised (BulkAllocator:
+  // AddPairs writes each record once, in parallel).
   struct AbcmRef {  // a const AbcmFrame& that can be default-constructed and assigned
-    const AbcmFrame* frame = nullptr;
+    const AbcmFrame* frame;
     operator const AbcmFrame&() const { return *frame; }
   };
   struct PlotView {
-    Polar<double> measured{0, 0, 0};
+    Polar<double> measured;
+    DirectionCosines direction;  // of measured.azimuth, measured.elevation (model/polar.h)
     ReportedAttitude attitude;
     AbcmRef abcm;  // in the CalibrationData
   };
@@ -118,7 +122,7 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   const int threads_;
   std::vector<int> slot_of_radar_;  // -1: not in any pair
   std::vector<int> slot_radars_;
-  std::vector<Pair> pairs_;
+  std::vector<Pair, BulkAllocator<Pair>> pairs_;
   std::vector<Group> groups_;
 };
 

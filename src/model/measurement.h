@@ -83,9 +83,21 @@ Polar<T> MeasureFromEnu(const Vec3<T>& x_enu, const T* bias, const ReportedAttit
 // The exact inverse of MeasureFromPlatform: the point of the platform frame
 // a measurement implies, r_p = (r_m - Δr) / (1 + kr) and eq. 6a.
 template <typename T>
+T PlatformRange(const T& measured_range, const T* bias) {
+  return (measured_range - bias[kRange]) / (T(1.0) + bias[kRangeGain]);
+}
+
+template <typename T>
 Vec3<T> PlatformFromMeasurement(const Polar<T>& measured, const T* bias) {
-  const T range = (measured.range - bias[kRange]) / (T(1.0) + bias[kRangeGain]);
-  return CartesianFromPolar(range, measured.azimuth - bias[kAzimuth], measured.elevation - bias[kElevation]);
+  return CartesianFromPolar(PlatformRange(measured.range, bias), measured.azimuth - bias[kAzimuth],
+                            measured.elevation - bias[kElevation]);
+}
+
+// The same from the direction cosines of the measured angles and of the
+// angle biases (Δθ, Δε): DirectionCosines (model/polar.h).
+inline Vec3<double> PlatformFromMeasurement(double measured_range, const DirectionCosines& measured,
+                                            const DirectionCosines& angle_biases, const double* bias) {
+  return CartesianFromDirection(PlatformRange(measured_range, bias), Shifted(measured, angle_biases));
 }
 
 // MeasureFromEnu with the reported attitude as a scalar of its own (heading,

@@ -29,14 +29,46 @@ struct Polar {
   T elevation;
 };
 
+// eq. 6a from the direction's sines and cosines.
+template <typename T>
+Vec3<T> CartesianFromDirection(const T& range, const T& sin_azimuth, const T& cos_azimuth, const T& sin_elevation,
+                               const T& cos_elevation) {
+  const T horizontal = range * cos_elevation;
+  return Vec3<T>(horizontal * sin_azimuth, horizontal * cos_azimuth, range * sin_elevation);
+}
+
 // eq. 6a.
 template <typename T>
 Vec3<T> CartesianFromPolar(const T& range, const T& azimuth, const T& elevation) {
   using std::cos;
   using std::sin;
-  const T horizontal = range * cos(elevation);
-  return Vec3<T>(horizontal * sin(azimuth), horizontal * cos(azimuth),
-                 range * sin(elevation));
+  return CartesianFromDirection(range, sin(azimuth), cos(azimuth), sin(elevation), cos(elevation));
+}
+
+// The sines and cosines of a direction (azimuth, elevation). The fast path
+// evaluates eq. 6a at the measured angles less the angle biases many times
+// per solve: with the measured angles' cosines kept per plot and the
+// biases' computed per radar and evaluation, the difference identities
+// (Shifted) give the direction without a sine or cosine per plot.
+struct DirectionCosines {
+  double sin_azimuth, cos_azimuth, sin_elevation, cos_elevation;
+};
+
+inline DirectionCosines DirectionCosinesOf(double azimuth, double elevation) {
+  return {std::sin(azimuth), std::cos(azimuth), std::sin(elevation), std::cos(elevation)};
+}
+
+// The direction (θ - δθ, ε - δε) from those of (θ, ε) and (δθ, δε); equal to
+// DirectionCosinesOf(θ - δθ, ε - δε) to rounding (tests/model/polar_test.cc).
+inline DirectionCosines Shifted(const DirectionCosines& a, const DirectionCosines& by) {
+  return {a.sin_azimuth * by.cos_azimuth - a.cos_azimuth * by.sin_azimuth,
+          a.cos_azimuth * by.cos_azimuth + a.sin_azimuth * by.sin_azimuth,
+          a.sin_elevation * by.cos_elevation - a.cos_elevation * by.sin_elevation,
+          a.cos_elevation * by.cos_elevation + a.sin_elevation * by.sin_elevation};
+}
+
+inline Vec3<double> CartesianFromDirection(double range, const DirectionCosines& d) {
+  return CartesianFromDirection(range, d.sin_azimuth, d.cos_azimuth, d.sin_elevation, d.cos_elevation);
 }
 
 template <typename T>

@@ -171,9 +171,15 @@ struct RotationAnalytic {
   template <class Plot>
   static Eigen::Vector3d EnuFromPlot(const Plot& g, const double* bias, const AttitudeRotation* cached,
                                      BiasJacobian* d) {
-    const Eigen::Vector3d p = PlatformFromMeasurement(g.measured, bias);
+    return EnuFromPlatformPoint(PlatformFromMeasurement(g.measured, bias), g.attitude, bias, cached, d);
+  }
+
+  // The same from the platform-frame point p = PlatformFromMeasurement(m, β)
+  // (the pairwise fast path computes it from kept direction cosines).
+  static Eigen::Vector3d EnuFromPlatformPoint(const Eigen::Vector3d& p, const ReportedAttitude& attitude,
+                                              const double* bias, const AttitudeRotation* cached, BiasJacobian* d) {
     AttitudeRotation scratch;
-    const AttitudeRotation& rot = PlotRotation(g.attitude, bias, cached, &scratch);
+    const AttitudeRotation& rot = PlotRotation(attitude, bias, cached, &scratch);
     if (d != nullptr) {
       const double gain = 1.0 + bias[kRangeGain];
       const double range = p.norm();
@@ -275,6 +281,27 @@ struct AbcmAnalytic {
     return predicted;
   }
 };
+
+// PlotEcefCovariance (residuals/pairwise_residual.h: the plot's noise
+// through the rotation model's inverse) with the analytic Jacobian: the
+// inverse depends on the measurement only through r_m - Δr, θ_m - Δθ,
+// ε_m - Δε, so ∂x/∂(r_m, θ_m, ε_m) = -(∂x/∂Δr, ∂x/∂Δθ, ∂x/∂Δε), columns of
+// RotationAnalytic's bias Jacobian (with `cached` T_p2ENU as there). Equal
+// to the automatic differentiation to rounding
+// (tests/residuals/analytic_models_test.cc); the fast path's set-up weights
+// 10^6 pairs with it (the Jet version was 80% of that set-up).
+inline Eigen::Matrix3d PlotEcefCovarianceAnalytic(const PlotGeometry& g, const double* bias,
+                                                  const AttitudeRotation* cached) {
+  BiasJacobian d;
+  RotationAnalytic::EnuFromPlot(g, bias, cached, &d);
+  Eigen::Matrix3d jac;
+  jac.col(0) = -d.col(kRange);
+  jac.col(1) = -d.col(kAzimuth);
+  jac.col(2) = -d.col(kElevation);
+  const Eigen::Matrix3d j_ecef = g.ecef_from_enu * jac;
+  const Eigen::Vector3d var(g.sigma[0] * g.sigma[0], g.sigma[1] * g.sigma[1], g.sigma[2] * g.sigma[2]);
+  return j_ecef * var.asDiagonal() * j_ecef.transpose();
+}
 
 }  // namespace radreg
 

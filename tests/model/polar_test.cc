@@ -44,6 +44,20 @@ TEST(Polar, WrapsToTheDocumentedRanges) {
   EXPECT_NEAR(WrapPi(a).a, 5.0 - 2 * kPi, 1e-15);
 }
 
+// The fast path's eq. 6a from direction cosines and the difference
+// identities equals eq. 6a at the differences, to rounding.
+TEST(Polar, ShiftedDirectionMatchesTheAngles) {
+  for (double az : {-3.1, -1.2, 0.0, 0.4, 2.9})
+    for (double el : {-0.3, 0.0, 0.2, 1.4})
+      for (double daz : {-0.05, 0.0, 0.035})
+        for (double del : {-0.035, 0.01}) {
+          const Vec3<double> direct = CartesianFromPolar(1e5, az - daz, el - del);
+          const Vec3<double> shifted =
+              CartesianFromDirection(1e5, Shifted(DirectionCosinesOf(az, el), DirectionCosinesOf(daz, del)));
+          EXPECT_LT((shifted - direct).norm(), 4e-16 * 1e5) << az << " " << el << " " << daz << " " << del;
+        }
+}
+
 TEST(Polar, OverheadIsFinite) {
   using J = ceres::Jet<double, 3>;
   const Vec3<J> up(J(0.0, 0), J(0.0, 1), J(5000.0, 2));

@@ -103,6 +103,24 @@ TEST_P(AnalyticModels, RotationMatchesEnuFromPlatformBiased) {
   }
 }
 
+// The fast path's pair weights: the plot's noise through the analytic
+// Jacobian equals it through automatic differentiation (to rounding: both
+// are the same products in another order), with and without a current
+// cached rotation.
+TEST_P(AnalyticModels, PlotCovarianceMatchesAutomaticDifferentiation) {
+  const Scene s = MakeScene(GetParam(), /*off_model=*/true);
+  for (const PlotGeometry* g : {&s.a, &s.b, &s.c}) {
+    for (const BiasVector& b : BiasPoints(s.bias_a)) {
+      const Eigen::Matrix3d reference = PlotEcefCovariance(*g, b.data());
+      const AttitudeRotation cached = AttitudeRotationAt(b.data(), ReportedAttitude{});
+      for (const AttitudeRotation* c : {static_cast<const AttitudeRotation*>(nullptr), &cached}) {
+        const Eigen::Matrix3d fast = PlotEcefCovarianceAnalytic(*g, b.data(), c);
+        EXPECT_LT((fast - reference).cwiseAbs().maxCoeff(), 1e-12 * reference.cwiseAbs().maxCoeff());
+      }
+    }
+  }
+}
+
 TEST_P(AnalyticModels, MlJacobiansMatchAutomaticDifferentiation) {
   const Scene s = MakeScene(GetParam(), /*off_model=*/true);
   InstantPosition pos;
