@@ -35,6 +35,11 @@ std::vector<RadarCoverage> Coverage(const CalibrationData& data) {
   const size_t n = data.radar_ids.size();
   std::vector<RadarCoverage> c(n);
   std::vector<std::vector<double>> az(n);
+  {
+    std::vector<size_t> count(n, 0);
+    for (const PlotGeometry& g : data.plots) ++count[g.radar];
+    for (size_t r = 0; r < n; ++r) az[r].reserve(count[r]);
+  }
   for (auto& v : c) {
     v.elevation_min_deg = v.range_min_m = 1e300;
     v.elevation_max_deg = v.range_max_m = -1e300;
@@ -50,12 +55,8 @@ std::vector<RadarCoverage> Coverage(const CalibrationData& data) {
   }
   for (size_t r = 0; r < n; ++r) {
     c[r].range_mean_m = data.mean_range_m[r];
-    auto& a = az[r];
-    if (a.empty()) continue;
-    std::sort(a.begin(), a.end());
-    double gap = 360.0 - (a.back() - a.front());
-    for (size_t k = 1; k < a.size(); ++k) gap = std::max(gap, a[k] - a[k - 1]);
-    c[r].azimuth_span_deg = 360.0 - gap;
+    if (az[r].empty()) continue;
+    c[r].azimuth_span_deg = 360.0 - LargestCircularGapDeg(az[r]);
   }
   return c;
 }

@@ -6,8 +6,11 @@
 #ifndef RADREG_MODEL_ANGLES_H_
 #define RADREG_MODEL_ANGLES_H_
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <type_traits>
+#include <vector>
 
 namespace radreg {
 
@@ -42,6 +45,34 @@ inline double WrapTwoPi(double angle) {
   if (w < 0.0) w += 2.0 * kPi;
   if (w >= 2.0 * kPi) w = 0.0;  // fmod of a tiny negative number
   return w;
+}
+
+// The largest gap between circularly consecutive angles (degrees in
+// [0, 360), at least one), exactly, in O(n) (the maximum-gap bucket argument: with n
+// buckets of width (max - min) / (n - 1) between the extremes, a largest
+// gap is at least one bucket wide, so it never lies inside a bucket and is
+// the largest difference between the minimum of a non-empty bucket and the
+// maximum of the previous non-empty one); the gap across 360 wraps.
+inline double LargestCircularGapDeg(const std::vector<double>& a) {
+  const auto [lo_it, hi_it] = std::minmax_element(a.begin(), a.end());
+  const double lo = *lo_it, hi = *hi_it;
+  double gap = 360.0 - (hi - lo);
+  const size_t n = a.size();
+  if (n < 2 || hi == lo) return gap;
+  const double width = (hi - lo) / static_cast<double>(n - 1);
+  std::vector<double> bmin(n, 1e300), bmax(n, -1e300);
+  for (double v : a) {
+    const size_t b = std::min(n - 1, static_cast<size_t>((v - lo) / width));
+    bmin[b] = std::min(bmin[b], v);
+    bmax[b] = std::max(bmax[b], v);
+  }
+  double previous = bmax[0];  // bucket 0 holds lo
+  for (size_t b = 1; b < n; ++b) {
+    if (bmin[b] > bmax[b]) continue;  // empty
+    gap = std::max(gap, bmin[b] - previous);
+    previous = bmax[b];
+  }
+  return gap;
 }
 
 }  // namespace radreg

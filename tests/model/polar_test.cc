@@ -1,6 +1,9 @@
 #include "model/polar.h"
 
+#include <algorithm>
+#include <cmath>
 #include <random>
+#include <vector>
 
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
@@ -56,6 +59,26 @@ TEST(Polar, ShiftedDirectionMatchesTheAngles) {
               CartesianFromDirection(1e5, Shifted(DirectionCosinesOf(az, el), DirectionCosinesOf(daz, del)));
           EXPECT_LT((shifted - direct).norm(), 4e-16 * 1e5) << az << " " << el << " " << daz << " " << del;
         }
+}
+
+// The azimuth coverage's largest gap (O(n) buckets) against sorting.
+TEST(Angles, LargestCircularGapMatchesSorting) {
+  std::mt19937_64 rng(7);
+  for (int n : {1, 2, 3, 10, 1000}) {
+    for (double spread : {1.0, 90.0, 359.0}) {
+      std::uniform_real_distribution<double> u(100.0, 100.0 + spread);
+      std::vector<double> a;
+      for (int k = 0; k < n; ++k) a.push_back(std::fmod(u(rng), 360.0));
+      if (n > 3) a[1] = a[0];  // a repeated angle
+      std::vector<double> sorted = a;
+      std::sort(sorted.begin(), sorted.end());
+      double gap = 360.0 - (sorted.back() - sorted.front());
+      for (size_t k = 1; k < sorted.size(); ++k) gap = std::max(gap, sorted[k] - sorted[k - 1]);
+      EXPECT_EQ(LargestCircularGapDeg(a), gap) << n << " " << spread;
+    }
+  }
+  EXPECT_EQ(LargestCircularGapDeg({10.0, 10.0, 10.0}), 360.0);
+  EXPECT_EQ(LargestCircularGapDeg({0.0, 90.0, 180.0, 270.0}), 90.0);
 }
 
 TEST(Polar, OverheadIsFinite) {

@@ -66,6 +66,7 @@ void BM_Phases(benchmark::State& state) {
   const BatchOptions o = OptionsFor(state);
   const auto start = PriorMeans(in.data, in.sensors);
   double setup = 0, solve = 0, info = 0;
+  int lm_iterations = 0, residual_evaluations = 0, jacobian_evaluations = 0, polish_steps = 0;
   using Clock = std::chrono::steady_clock;
   auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
   for (auto _ : state) {
@@ -73,8 +74,12 @@ void BM_Phases(benchmark::State& state) {
     BatchProblem bp(in.data, in.sensors, o, start);
     setup += since(t);
     t = Clock::now();
-    bp.Solve();
+    const ceres::Solver::Summary summary = bp.Solve();
     solve += since(t);
+    lm_iterations = static_cast<int>(summary.iterations.size()) - 1;
+    residual_evaluations = summary.num_residual_evaluations;
+    jacobian_evaluations = summary.num_jacobian_evaluations;
+    polish_steps = bp.polish().steps;
     t = Clock::now();
     const BiasInformation bi = ComputeBiasInformation(bp);
     info += since(t);
@@ -84,6 +89,13 @@ void BM_Phases(benchmark::State& state) {
   state.counters["setup_s"] = setup / n;
   state.counters["solve_s"] = solve / n;
   state.counters["information_s"] = info / n;
+  // Of the last solve: Ceres' evaluations (the fast pairwise path computes
+  // the normal equations at every trial point and reuses them for the
+  // Jacobian evaluation of an accepted one) and the polish's steps.
+  state.counters["lm_iterations"] = lm_iterations;
+  state.counters["residual_evaluations"] = residual_evaluations;
+  state.counters["jacobian_evaluations"] = jacobian_evaluations;
+  state.counters["polish_steps"] = polish_steps;
   state.counters["peak_rss_MB"] = PeakRssMb();
 }
 
