@@ -181,12 +181,18 @@ NormalEquations MlNormalEquations::AccumulateModel(double const* const* bias, bo
         Eigen::Vector3d step = -(a_inv * b);
         // Stop when the next step would lower the cost by less than
         // kTargetDecrement (Gauss-Newton's prediction, -bᵀstep).
-        if (!(-b.dot(step) > kTargetDecrement)) break;
+        const double predicted = -b.dot(step);
+        if (!(predicted > kTargetDecrement)) break;
+        // A step predicted to lower the cost by less than its rounding can
+        // not be checked against the cost: taken as Gauss-Newton gives it
+        // (it is then ~1e-6 of the target's std, where the model is exact
+        // to far below that), instead of halvings decided by rounding.
+        const bool unchecked = predicted < kTargetUncheckedDecrement * std::max(1.0, cost);
         bool moved = false;
         for (int h = 0; h < kMaxHalvings; ++h, step *= 0.5) {
           const Eigen::Vector3d t1 = t + step;
           const double c1 = evaluate(t1, trial.data());
-          if (c1 <= cost) {
+          if (unchecked || c1 <= cost) {
             t = t1;
             cost = c1;
             std::swap(terms, trial);

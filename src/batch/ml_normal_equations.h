@@ -57,15 +57,15 @@ namespace radreg {
 // cost (χ², whitened) by less than this. The group's cost, gradient and
 // information are then taken from the reduced quadratic model at the last
 // iterate (cost |e|² - bᵀH_xx⁻¹b, gradient J_bᵀe - H_bx H_xx⁻¹ b with
-// b = J_xᵀe), exact to second order in that untaken step. 1e-20 (a
-// remaining step of ~1e-10 of the target's std) is the rounding of the
-// Gauss-Newton prediction, not of the cost: the reduced gradient must be
-// exact to the level the final polish (batch/problem_blocks.h) locates
-// the minimum at; with 1e-10 the fast and reference paths' solutions were
-// 5e-7 sigma apart, with 1e-20 3e-8 sigma. The linear rotation ML stops
-// after one step; the ABCM takes one or two more. Steps whose cost does not
-// decrease (rounding) end the iteration, too.
-inline constexpr double kTargetDecrement = 1e-20;
+// b = J_xᵀe), exact to second order in that untaken step. 1e-14 (a
+// remaining step of ~1e-7 of the target's std) because the reduced
+// gradient must be exact to the level the final polish (batch/problem_blocks.h)
+// locates the minimum at: with 1e-10 the fast and reference paths'
+// solutions were 5e-7 sigma apart. Steps predicted to gain less than
+// kTargetUncheckedDecrement of the group's cost are below the cost's
+// rounding and are taken unchecked (see the .cc).
+inline constexpr double kTargetDecrement = 1e-14;
+inline constexpr double kTargetUncheckedDecrement = 1e-12;  // relative to the group's cost
 inline constexpr int kMaxTargetIterations = 50;
 
 class MlNormalEquations final : public ceres::CostFunction {
