@@ -65,10 +65,12 @@ PairwiseNormalEquations::Pair PairwiseNormalEquations::MakePair(int plot_a, int 
   const PlotGeometry& a = data_.plots[plot_a];
   const PlotGeometry& b = data_.plots[plot_b];
   // Slots are renumbered in radar order by Finish(); until then they hold radars.
-  const DirectionCosines da = DirectionCosinesOf(a.measured.azimuth, a.measured.elevation);
-  const DirectionCosines db = DirectionCosinesOf(b.measured.azimuth, b.measured.elevation);
-  return {{a.measured, da, a.attitude, {&a.abcm}},
-          {b.measured, db, b.attitude, {&b.abcm}},
+  auto view = [](const PlotGeometry& g) -> PlotView {
+    return {&g, g.measured.range, DirectionCosinesOf(g.measured.azimuth, g.measured.elevation),
+            g.attitude.stabilized};
+  };
+  return {view(a),
+          view(b),
           a.radar,
           b.radar,
           whitening * a.ecef_from_enu,
@@ -142,11 +144,12 @@ NormalEquations PairwiseNormalEquations::AccumulateModel(double const* const* bi
   // rotation model from the kept direction cosines, no sine per plot.
   auto enu = [&](const PlotView& v, int slot, BiasJacobian* d) -> Eigen::Vector3d {
     if constexpr (std::is_same_v<Model, RotationAnalytic>) {
+      static const ReportedAttitude kStabilized{};
       return RotationAnalytic::EnuFromPlatformPoint(
-          PlatformFromMeasurement(v.measured.range, v.direction, angle_biases[slot], bias[slot]), v.attitude,
-          bias[slot], &rotations[slot], d);
+          PlatformFromMeasurement(v.range, v.direction, angle_biases[slot], bias[slot]),
+          v.stabilized ? kStabilized : v.plot->attitude, bias[slot], &rotations[slot], d);
     } else {
-      return Model::EnuFromPlot(v, bias[slot], &rotations[slot], d);
+      return Model::EnuFromPlot(*v.plot, bias[slot], &rotations[slot], d);
     }
   };
 

@@ -78,20 +78,21 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   long num_pairs() const { return static_cast<long>(pairs_.size()); }
 
  private:
-  // What the model reads of a plot (residuals/analytic_models.h), copied
-  // so that the accumulation streams through the pairs instead of gathering
-  // from the CalibrationData (measured: twice as fast at 10^6 plots).
+  // What the rotation model reads of a plot, copied so that the
+  // accumulation streams through the pairs instead of gathering from the
+  // CalibrationData (measured: twice as fast at 10^6 plots): the measured
+  // range and the direction cosines of the measured angles (model/polar.h:
+  // eq. 6a without a sine per plot). An unstabilised platform's attitude
+  // and everything the ABCM reads come from the plot itself. 56 bytes: the
+  // records of 10^6 pairs are 288 MB, each evaluation streams them and the
+  // kernel zeroes them once (0.3 s of system time at 368 bytes).
   // Default construction leaves every member uninitialised (BulkAllocator:
   // AddPairs writes each record once, in parallel).
-  struct AbcmRef {  // a const AbcmFrame& that can be default-constructed and assigned
-    const AbcmFrame* frame;
-    operator const AbcmFrame&() const { return *frame; }
-  };
   struct PlotView {
-    Polar<double> measured;
-    DirectionCosines direction;  // of measured.azimuth, measured.elevation (model/polar.h)
-    ReportedAttitude attitude;
-    AbcmRef abcm;  // in the CalibrationData
+    const PlotGeometry* plot;  // in the CalibrationData
+    double range;
+    DirectionCosines direction;
+    bool stabilized;
   };
   // A two-radar group: e = c + A x_a(β_a) - B x_b(β_b) with A = W T_a,
   // B = W T_b, c = W (X_as - X_bs) (W the whitening, T = T(L, λ) of each
