@@ -38,6 +38,14 @@ struct ClockGauge {
   }
 };
 
+// Levenberg-Marquardt's first trust region. Ceres' default (1e4) damps the
+// weakly determined directions (the clock offsets, the attitude biases the
+// targets' kinematics barely see) for tens of iterations; as for the ML
+// fast path (batch_problem.cc, kMlInitialTrustRegionRadius) a large one
+// lets the first steps be Gauss-Newton steps, and LM still shrinks the
+// region when a step fails. Measured on chen2012_adsb run 0 (README).
+constexpr double kTrajectoryInitialTrustRegionRadius = 1e8;
+
 // Plots closer in time than this are one sample of a radar's track.
 constexpr double kSameStampS = 1e-6;
 
@@ -178,6 +186,12 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
       throw InputError("reference report for a target that has no plots (line " + std::to_string(ref.line) + ")");
   }
   targets_.reserve(eligible.size());
+  // Every trajectory block in one array, in target order: Ceres orders the
+  // blocks of an ordering group by address, and that order is the Schur
+  // complement's summation order, so separate allocations would make the
+  // solution's last bits depend on the heap (runs must be pure functions
+  // of their inputs: the Monte Carlo's shards merge byte-identically).
+  trajectory_storage_.assign(eligible.size() * grid_.block_size(), 0.0);
   for (int t : eligible) {
     targets_.emplace_back();
     TargetModel& m = targets_.back();
@@ -211,9 +225,9 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
     const Eigen::Vector3d v = det > 0 ? Eigen::Vector3d((s0 * y1 - s1 * y0) / det) : Eigen::Vector3d::Zero();
     m.anchor_enu = (y0 - s1 * v) / s0;
     if (radars_seen.size() >= 2) ++targets_multi_radar_;
-    m.block.assign(grid_.block_size(), 0.0);
+    m.block = trajectory_storage_.data() + (targets_.size() - 1) * grid_.block_size();
     for (int a = 0; a < 3; ++a) m.block[3 + a] = v[a];
-    double* block = m.block.data();
+    double* block = m.block;
     problem_->AddParameterBlock(block, grid_.block_size());
     for (int i : plots) {
       const PlotGeometry& g = data.plots[i];
@@ -292,11 +306,16 @@ ceres::Solver::Summary TrajectoryProblem::Solve() {
   ceres::Solver::Options o = BaseSolverOptions(options_);
   if (!targets_.empty()) {
     o.linear_solver_type = ceres::DENSE_SCHUR;
+    o.initial_trust_region_radius = kTrajectoryInitialTrustRegionRadius;
     auto* ordering = new ceres::ParameterBlockOrdering;
-    for (auto& t : targets_) ordering->AddElementToGroup(t.block.data(), 0);
+    for (auto& t : targets_) ordering->AddElementToGroup(t.block, 0);
+    // One group per bias and clock-offset block, in radar order: within a
+    // group Ceres orders by address, and biases_ and time_offsets_ are two
+    // allocations (see trajectory_storage_).
+    int group = 1;
     for (size_t r = 0; r < biases_.size(); ++r) {
-      ordering->AddElementToGroup(biases_[r].data(), 1);
-      ordering->AddElementToGroup(&time_offsets_[r], 1);
+      ordering->AddElementToGroup(biases_[r].data(), group++);
+      ordering->AddElementToGroup(&time_offsets_[r], group++);
     }
     o.linear_solver_ordering.reset(ordering);
   } else {
@@ -358,11 +377,25 @@ BiasInformation TrajectoryProblem::Information() const {
   return info;
 }
 
+void TrajectoryProblem::SetTrajectory(int i, const Eigen::Vector3d& position_at_origin_enu,
+                                      const Eigen::Vector3d& velocity_enu,
+                                      const std::vector<Eigen::Vector3d>& accelerations) {
+  TargetModel& m = targets_.at(i);
+  std::fill(m.block, m.block + grid_.block_size(), 0.0);
+  for (int a = 0; a < 3; ++a) {
+    m.block[a] = position_at_origin_enu[a] - m.anchor_enu[a];
+    m.block[3 + a] = velocity_enu[a];
+  }
+  const int n = std::min(grid_.intervals(), static_cast<int>(accelerations.size()));
+  for (int k = 0; k < n; ++k)
+    for (int a = 0; a < 3; ++a) m.block[WhiteAccelerationGrid::AccelerationIndex(k) + a] = accelerations[k][a];
+}
+
 bool TrajectoryProblem::TargetEcef(int target, double t, Eigen::Vector3d* ecef) const {
   for (const TargetModel& m : targets_) {
     if (m.target != target) continue;
     Eigen::Vector3d p;
-    grid_.Evaluate(m.block.data(), t, &p, nullptr);
+    grid_.Evaluate(m.block, t, &p, nullptr);
     *ecef = frame_.origin_ecef + frame_.ecef_from_enu * (m.anchor_enu + p);
     return true;
   }

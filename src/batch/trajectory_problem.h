@@ -92,11 +92,18 @@ class TrajectoryProblem {
 
   ceres::Problem& problem() { return *problem_; }
 
+  // Sets the trajectory of targets()[i]: position and velocity at the
+  // grid's origin (fusion-centre ENU, m and m/s) and w_k for k = 0 ..
+  // grid().intervals() - 1 (m/s², missing entries 0). For the bound at the
+  // true trajectories (EvaluateTrajectoryModel, batch/calibrate.h).
+  void SetTrajectory(int i, const Eigen::Vector3d& position_at_origin_enu, const Eigen::Vector3d& velocity_enu,
+                     const std::vector<Eigen::Vector3d>& accelerations);
+
   struct TargetModel {
     int target = -1;
     Eigen::Vector3d anchor_enu = Eigen::Vector3d::Zero();
     Eigen::Vector3d sigma = Eigen::Vector3d::Zero();
-    std::vector<double> block;
+    double* block = nullptr;  // grid().block_size() entries, in trajectory_storage_
     std::vector<int> free_columns;                 // tangent columns of the block
     std::vector<ceres::ResidualBlockId> residuals;  // every block touching it
   };
@@ -117,6 +124,7 @@ class TrajectoryProblem {
   std::vector<std::array<bool, kNumBiases>> fixed_;
   std::vector<bool> time_offset_free_;
   std::vector<TargetModel> targets_;  // reserved up front: Ceres holds pointers
+  std::vector<double> trajectory_storage_;  // every target's block, in target order
   std::vector<ceres::ResidualBlockId> prior_blocks_;
   std::unordered_map<const double*, int> column_of_block_;  // bias / Δt block -> first column
 

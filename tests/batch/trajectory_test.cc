@@ -114,7 +114,7 @@ TEST(TrajectoryPlotCost, JacobianMatchesFullAutoDiff) {
   const auto& target = tp.targets()[0];
   std::mt19937_64 rng(11);
   std::normal_distribution<double> z(0.0, 1.0);
-  std::vector<double> block = target.block;
+  std::vector<double> block(target.block, target.block + tp.grid().block_size());
   for (double& b : block) b += 0.1 * z(rng);
   for (size_t m = 0; m < data.plots.size(); m += 2) {
     const PlotGeometry& g = data.plots[m];
@@ -348,7 +348,7 @@ TEST(Trajectory, CovarianceEqualsDenseFisherInformation) {
         full.AddParameterBlock(1);
         full.AddParameterBlock(bs);
         full.SetNumResiduals(3);
-        const double* params[3] = {tp.biases()[g.radar].data(), &tp.time_offsets()[g.radar], m.block.data()};
+        const double* params[3] = {tp.biases()[g.radar].data(), &tp.time_offsets()[g.radar], m.block};
         std::vector<double> jb(3 * kNumBiases), jt(3), jx(3 * bs);
         double* jac[3] = {jb.data(), jt.data(), jx.data()};
         double res[3];
