@@ -85,8 +85,10 @@ void FinishResult(const CalibrationData& data, const BiasInformation& info, Cali
 BiasInformation RunTrajectory(const CalibrationData& data, const Sensors& sensors,
                               const BatchOptions& options, bool solve,
                               const std::vector<BiasVector>& start,
-                              const std::vector<double>& start_time_offsets, CalibrationResult* res) {
+                              const std::vector<double>& start_time_offsets, CalibrationResult* res,
+                              const std::function<void(TrajectoryProblem*)>& set_trajectories = nullptr) {
   TrajectoryProblem tp(data, sensors, options, start, start_time_offsets);
+  if (set_trajectories) set_trajectories(&tp);
   res->plots_used = tp.plots_used();
   res->multi_radar_groups = tp.targets_multi_radar();
   res->single_radar_groups = tp.targets_used() - tp.targets_multi_radar();
@@ -278,5 +280,22 @@ void FinishResult(const CalibrationData& data, const BiasInformation& info, Cali
 }
 
 }  // namespace
+
+CalibrationResult EvaluateTrajectoryModel(const CalibrationData& data, const Sensors& sensors,
+                                          const BatchOptions& options, const std::vector<BiasVector>& biases,
+                                          const std::vector<double>& time_offsets,
+                                          const std::function<void(TrajectoryProblem*)>& set_trajectories) {
+  CHECK(options.formulation == Formulation::kTrajectory);
+  CalibrationResult res;
+  res.options = options;
+  res.radar_ids = data.radar_ids;
+  res.mean_range_m = data.mean_range_m;
+  res.plots_total = static_cast<int>(data.plots.size());
+  res.sensors_without_plots = data.sensors_without_plots;
+  for (int s : data.sensor_index) res.sensors.push_back(sensors.radars[s]);
+  FinishResult(data, RunTrajectory(data, sensors, options, false, biases, time_offsets, &res, set_trajectories),
+               &res);
+  return res;
+}
 
 }  // namespace radreg

@@ -7,6 +7,7 @@
 #define RADREG_BATCH_CALIBRATE_H_
 
 #include <array>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -94,6 +95,20 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
                            const BatchOptions& options, bool solve,
                            const std::vector<BiasVector>& start,
                            const std::vector<double>& start_time_offsets = {});
+
+class TrajectoryProblem;
+
+// The trajectory formulation (options.formulation must be kTrajectory)
+// evaluated, not solved, at the given biases and clock offsets (per radar
+// of `data`) with every target's trajectory set by `set_trajectories`
+// (TrajectoryProblem::SetTrajectory): the information, covariance and
+// observability at that point. With the true biases, offsets and
+// trajectories this is the Cramér-Rao bound of the same model
+// (montecarlo/montecarlo.h).
+CalibrationResult EvaluateTrajectoryModel(const CalibrationData& data, const Sensors& sensors,
+                                          const BatchOptions& options, const std::vector<BiasVector>& biases,
+                                          const std::vector<double>& time_offsets,
+                                          const std::function<void(TrajectoryProblem*)>& set_trajectories);
 
 // The prior means of the radars of `data` (the default start).
 std::vector<BiasVector> PriorMeans(const CalibrationData& data, const Sensors& sensors);

@@ -23,6 +23,8 @@
 #include "batch/information.h"
 #include "batch/parameter_space.h"
 #include "batch/plot_geometry.h"
+#include "batch/trajectory_problem.h"
+#include "cli/calibrate.h"
 #include "cli/command.h"
 #include "filters/filter_runner.h"
 #include "filters/registration_models.h"
@@ -40,6 +42,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+
+constexpr char kTrajectoryEstimator[] = "batch-ml-trajectory";
+// <radar>.time_offset_difference_s: Δt of the radar minus Δt of the first radar.
+constexpr char kTimeOffsetDifferenceSuffix[] = "time_offset_difference_s";
 
 // The paper's quantities of one radar, in the order the summary lists them.
 enum class Quantity { kGrossRange, kAzimuthMinusYaw, kElevation, kPitch, kRoll };
@@ -119,6 +125,10 @@ Problem DrawTruthFromPrior(const Problem& problem, int run) {
         p.radars[r].bias[b] = s.prior_mean[b] + *s.prior_std[b] * z;
       }
     }
+    // The clock offset (SPEC §6), drawn after the seven biases so that a
+    // problem without one keeps its stream.
+    if (s.time_offset_estimated && s.time_offset_prior_std_s)
+      p.radars[r].time_offset_s = s.time_offset_prior_mean_s + *s.time_offset_prior_std_s * g.Gaussian();
   }
   return p;
 }
@@ -167,6 +177,15 @@ std::vector<BiasVector> TrueBiases(const RunContext& c) {
   for (const std::string& id : c.full.radar_ids) {
     for (const ProblemRadar& r : c.problem.radars)
       if (r.sensor.id == id) t.push_back(r.bias);
+  }
+  return t;
+}
+
+std::vector<double> TrueTimeOffsets(const RunContext& c) {
+  std::vector<double> t;
+  for (const std::string& id : c.full.radar_ids) {
+    for (const ProblemRadar& r : c.problem.radars)
+      if (r.sensor.id == id) t.push_back(r.time_offset_s);
   }
   return t;
 }
@@ -252,6 +271,108 @@ void FilterRows(FilterMethod method, const std::string& geometry, const RunConte
   }
 }
 
+// The trajectory formulation as the Monte Carlo runs it: rotation model,
+// the simulator's own grid (T = the problem's scan interval) and frame (the
+// fusion centre), tied to the run's reference reports if it has any.
+BatchOptions TrajectoryBatchOptions(const RunContext& c) {
+  BatchOptions o;
+  o.formulation = Formulation::kTrajectory;
+  o.model = ModelKind::kRotation;
+  o.threads = 1;
+  o.trajectory.interval_s = c.problem.scan_interval_s;
+  o.trajectory.frame_origin = c.problem.fusion_center;
+  if (!c.run.reference.reports.empty()) o.trajectory.reference = ReferencePoints(c.run.reference, c.full);
+  return o;
+}
+
+// Rows of the trajectory estimator (or, with the truth as estimate, of the
+// bound): the paper's five quantities per radar, its clock offset, and for
+// every radar but the first the difference of its offset and the first
+// radar's (the part of the offsets that relative registration determines).
+void TrajectoryQuantityRows(const std::string& estimator, int k, const RunContext& c,
+                            const std::vector<BiasVector>& biases, const std::vector<double>& offsets,
+                            const ParameterSpace& space, const PosteriorCovariance& cov,
+                            std::vector<RunRow>* rows) {
+  QuantityRows(estimator, k, c, biases,
+               [&](Quantity q, int r) { return QuantityStd(q, r, c.full.mean_range_m[r], space, cov); }, rows);
+  const std::vector<double> truth = TrueTimeOffsets(c);
+  // Std of Σ coefficient·Δt (0: only held offsets; -1: undetermined).
+  auto offset_std = [&](const std::vector<std::pair<int, double>>& terms) {
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(space.size());
+    bool any = false;
+    for (const auto& [r, w] : terms)
+      if (const int i = space.Find(r, kTimeOffset); i >= 0) v[i] = w, any = true;
+    if (!any) return 0.0;
+    const auto s = cov.Std(v);
+    return s ? *s : -1.0;
+  };
+  const std::vector<std::string>& ids = c.full.radar_ids;
+  for (size_t r = 0; r < ids.size(); ++r) {
+    const int ri = static_cast<int>(r);
+    rows->push_back({estimator, k, ids[r] + "." + kTimeOffsetFileName, offsets[r] - truth[r],
+                     offset_std({{ri, 1.0}})});
+    if (r == 0) continue;
+    rows->push_back({estimator, k, ids[r] + "." + kTimeOffsetDifferenceSuffix,
+                     (offsets[r] - offsets[0]) - (truth[r] - truth[0]), offset_std({{ri, 1.0}, {0, -1.0}})});
+  }
+}
+
+void TrajectoryRows(const RunContext& c, std::vector<RunRow>* rows) {
+  const BatchOptions o = TrajectoryBatchOptions(c);
+  const CalibrationResult res = RunBatch(c.full, c.run.sensors, o, true, PriorMeans(c.full, c.run.sensors));
+  if (!res.converged) LOG(WARNING) << kTrajectoryEstimator << " did not converge: " << res.termination;
+  TrajectoryQuantityRows(kTrajectoryEstimator, c.problem.scans, c, res.biases, res.time_offsets_s, res.space,
+                         res.posterior, rows);
+}
+
+}  // namespace
+
+void SetTrueTrajectories(const Problem& problem, int run, const CalibrationData& data, TrajectoryProblem* tp) {
+  const WhiteAccelerationGrid& grid = tp->grid();
+  const double interval = problem.scan_interval_s;
+  const long k0 = std::lround(grid.origin_s() / interval);
+  CHECK(std::abs(grid.interval_s() - interval) <= 1e-12 * interval &&
+        std::abs(grid.origin_s() - k0 * interval) <= 1e-9 * interval)
+      << "the trajectory grid is not the simulator's: T " << grid.interval_s() << ", origin " << grid.origin_s();
+  const std::vector<WhiteAccelerationTrack> tracks = TargetTracks(problem, run, SimulationOptions{});
+  for (size_t i = 0; i < tp->targets().size(); ++i) {
+    const std::string& id = data.target_ids[tp->targets()[i].target];
+    size_t j = 0;
+    while (j < problem.targets.size() && problem.targets[j].id != id) ++j;
+    CHECK_LT(j, problem.targets.size()) << "target " << id << " is not in the problem";
+    const WhiteAccelerationTrack& track = tracks[j];
+    // Before t = 0 the simulator's targets have never been observed; the
+    // model's intervals there get w = 0 (constant velocity into t = 0).
+    const double t0 = grid.origin_s();
+    CHECK_LE(t0, track.end_time_s());
+    const Eigen::Vector3d v = track.VelocityAt(std::max(t0, 0.0));
+    const Eigen::Vector3d p = t0 < 0.0 ? Eigen::Vector3d(track.PositionAt(0.0) + t0 * v) : track.PositionAt(t0);
+    std::vector<Eigen::Vector3d> w(grid.intervals(), Eigen::Vector3d::Zero());
+    for (int k = 0; k < grid.intervals(); ++k) {
+      const long s = k0 + k;
+      if (s >= 0 && s < track.intervals()) w[k] = track.accelerations()[s];
+    }
+    tp->SetTrajectory(static_cast<int>(i), p, v, w);
+  }
+}
+
+namespace {
+
+// The bound of the trajectory model: its posterior covariance at the run's
+// true biases, clock offsets and target trajectories (the trajectories
+// eliminated as nuisance parameters), from the plots the run has (a plot
+// beyond max_range_m is dropped on its measured range: the bound is that
+// of the observed plot set).
+void TrajectoryBoundRows(const RunContext& c, int run, std::vector<RunRow>* rows) {
+  const BatchOptions o = TrajectoryBatchOptions(c);
+  const std::vector<BiasVector> biases = TrueBiases(c);
+  const std::vector<double> offsets = TrueTimeOffsets(c);
+  const CalibrationResult b =
+      EvaluateTrajectoryModel(c.full, c.run.sensors, o, biases, offsets,
+                              [&](TrajectoryProblem* tp) { SetTrueTrajectories(c.problem, run, c.full, tp); });
+  TrajectoryQuantityRows("crb", c.problem.scans, c, biases, offsets, b.space, b.posterior, rows);
+}
+
 void BoundRows(const RunContext& c, const SimulatedRun& exact, std::vector<RunRow>* rows) {
   const std::vector<BiasVector> truth = TrueBiases(c);
   for (int k : c.checkpoints) {
@@ -296,6 +417,16 @@ json StudyJson(const Problem& problem, const MonteCarloOptions& o, const std::ve
           {"radars", radars}};
 }
 
+// SPEC §6 problems: the estimators run, those skipped, the checkpoints.
+json Section6StudyJson(const Problem& problem, const MonteCarloOptions& o, const std::vector<std::string>& radars) {
+  json j = StudyJson(problem, o, radars);
+  j["estimators"] = o.estimators.empty() ? DefaultEstimators(problem) : o.estimators;
+  j["section6"] = true;
+  j["checkpoints"] = "last scan";
+  if (o.estimators.empty()) j["skipped_estimators"] = AllEstimators();
+  return j;
+}
+
 std::string Progress(int done, int total, double seconds) {
   const int width = 30;
   const int filled = total ? width * done / total : width;
@@ -316,6 +447,28 @@ const std::vector<std::string>& AllEstimators() {
   return names;
 }
 
+const std::vector<std::string>& DefaultEstimators(const Problem& problem) {
+  static const std::vector<std::string> section6 = {kTrajectoryEstimator};
+  return problem.HasSection6Features() ? section6 : AllEstimators();
+}
+
+void CheckEstimatorsFor(const Problem& problem, const std::vector<std::string>& estimators) {
+  const bool section6 = problem.HasSection6Features();
+  for (const std::string& e : estimators) {
+    if (section6 && e != kTrajectoryEstimator) {
+      throw UsageError("--estimators: " + e + " cannot run on " + problem.name +
+                       ": its radars scan asynchronously or have clock offsets (SPEC §6), which the "
+                       "paper's filters and the per-instant batch estimators do not model; use " +
+                       kTrajectoryEstimator);
+    }
+    if (!section6 && e == kTrajectoryEstimator) {
+      throw UsageError(std::string("--estimators: ") + kTrajectoryEstimator + " runs on problems with SPEC §6 "
+                       "features (asynchronous scans, clock offsets, reference targets) only; " + problem.name +
+                       " has none: its bound is the per-instant model's (use batch-ml-rotation)");
+    }
+  }
+}
+
 void MonteCarloOptions::Check() const {
   RequireFlag("problem", problem_path);
   RequireFlag("out", out_dir);
@@ -326,13 +479,25 @@ void MonteCarloOptions::Check() const {
   if (!GeometryFromName(filter_geometry))
     throw UsageError("--filter_geometry must be measured or fused, got \"" + filter_geometry + "\"");
   for (const std::string& e : estimators)
-    if (std::find(AllEstimators().begin(), AllEstimators().end(), e) == AllEstimators().end())
+    if (e != kTrajectoryEstimator && std::find(AllEstimators().begin(), AllEstimators().end(), e) == AllEstimators().end())
       throw UsageError("--estimators: unknown estimator \"" + e + "\"");
 }
 
 std::vector<RunRow> MonteCarloRun(const Problem& problem_in, int run, const MonteCarloOptions& options) {
   const Problem problem = options.truth_from_prior ? DrawTruthFromPrior(problem_in, run) : problem_in;
   const SimulatedRun noisy = Simulate(problem, run, SimulationOptions{});
+  if (problem.HasSection6Features()) {
+    // SPEC §6: the trajectory estimator and its bound, at the last scan
+    // only (one full solve per run; the per-scan curves would need one per
+    // checkpoint). No fused/raw rows: see montecarlo.h.
+    const CalibrationData full = PrepareCalibrationData(noisy.plots, noisy.sensors);
+    RunContext c{problem, noisy, full, LocalEnuFrame(problem.fusion_center), {}, {problem.scans}};
+    std::vector<RunRow> rows;
+    TrajectoryBoundRows(c, run, &rows);
+    const std::vector<std::string>& wanted = options.estimators.empty() ? DefaultEstimators(problem) : options.estimators;
+    if (std::find(wanted.begin(), wanted.end(), kTrajectoryEstimator) != wanted.end()) TrajectoryRows(c, &rows);
+    return rows;
+  }
   SimulationOptions quiet;
   quiet.measurement_noise = false;
   const SimulatedRun exact = Simulate(problem, run, quiet);
@@ -365,12 +530,20 @@ std::vector<RunRow> MonteCarloRun(const Problem& problem_in, int run, const Mont
 
 double ComputeMonteCarloRuns(const Problem& problem, const MonteCarloOptions& options, std::ostream& log) {
   options.Check();
+  CheckEstimatorsFor(problem, options.estimators);
   const auto t0 = std::chrono::steady_clock::now();
   const std::string runs_dir = options.out_dir + "/runs";
   EnsureDirectory(runs_dir);
   std::vector<std::string> radars;
   for (const auto& r : problem.radars) radars.push_back(r.sensor.id);
-  const json study = StudyJson(problem, options, radars);
+  const bool section6 = problem.HasSection6Features();
+  const json study = section6 ? Section6StudyJson(problem, options, radars) : StudyJson(problem, options, radars);
+  if (section6 && options.estimators.empty()) {
+    log << problem.name << " has SPEC §6 features (asynchronous scans, clock offsets or reference targets): "
+        << "running " << kTrajectoryEstimator << " and its bound; skipping the " << AllEstimators().size()
+        << " estimators of SPEC §5.7 (the paper's filters and the per-instant batch estimators need "
+           "simultaneous scans and synchronised clocks)\n";
+  }
   const std::string study_path = options.out_dir + "/study.json";
   if (fs::exists(study_path)) {
     std::ifstream in(study_path);
@@ -504,8 +677,12 @@ void SummarizeMonteCarlo(const std::vector<std::string>& shard_dirs, const std::
   const int runs = static_cast<int>(study.run_files.size());
   const int last_scan = study.meta["scans"].get<int>();
   std::vector<std::string> params;
-  for (const auto& r : study.meta["radars"])
+  for (const auto& r : study.meta["radars"]) {
     for (Quantity q : kQuantities) params.push_back(r.get<std::string>() + "." + QuantitySuffix(q));
+    // SPEC §6 studies only (absent from other studies' run files).
+    params.push_back(r.get<std::string>() + "." + kTimeOffsetFileName);
+    params.push_back(r.get<std::string>() + "." + kTimeOffsetDifferenceSuffix);
+  }
   for (const char* p : {"fused.x_m", "fused.y_m", "fused.z_m", "raw.x_m", "raw.y_m", "raw.z_m"}) params.push_back(p);
   const std::vector<std::string> estimators = study.meta["estimators"].get<std::vector<std::string>>();
 
@@ -556,10 +733,29 @@ void SummarizeMonteCarlo(const std::vector<std::string>& shard_dirs, const std::
   std::ostringstream md;
   char buf[512];
   md << "# Monte Carlo: " << study.meta["problem"].get<std::string>() << ", " << runs << " runs\n\n";
+  const bool section6 = study.meta.value("section6", false);
+  if (section6) {
+    md << "SPEC §6 problem (asynchronous scans, clock offsets, reference targets): the estimator is "
+       << kTrajectoryEstimator
+       << " (ML, rotation model, each target's trajectory in the simulator's white-acceleration model on "
+          "the problem's scan interval, fusion-centre frame, tied to the run's reference reports if any), and "
+          "the bound is the posterior covariance of that model at the run's true biases, clock offsets and "
+          "trajectories (the trajectories eliminated), prior included. Evaluated at the last scan only.\n\n";
+    if (study.meta.contains("skipped_estimators")) {
+      md << "Skipped: the " << study.meta["skipped_estimators"].size()
+         << " estimators of SPEC §5.7 (the paper's five filters and the four per-instant batch estimators): "
+            "they pair plots of one scan instant and assume synchronised clocks, which this problem does not "
+            "have.\n\n";
+    }
+    md << "`<radar>.time_offset_difference_s` is that radar's clock offset minus the first radar's. No "
+          "`fused.*`/`raw.*` rows: the paper's fused position averages the radars' plots of one scan instant, "
+          "and here no two radars measure at the same instant.\n\n";
+  } else {
   md << "Filters: " << (study.meta["filter_geometry"] == "measured"
                              ? "as the paper has them (sensitivities at the measured plots)."
                              : "radreg's corrected filters (sensitivities at the fused target position).")
      << "\n\n";
+  }
   md << (study.meta["truth_from_prior"].get<bool>()
              ? "Each run's true biases are drawn from the prior: the bound is the Bayesian one, a strict "
                "bound, and a consistent estimator's NEES lies in its 95% interval.\n\n"
@@ -594,6 +790,10 @@ void SummarizeMonteCarlo(const std::vector<std::string>& shard_dirs, const std::
                     c.empty() ? "" : Fmt4(std::stod(c)).c_str(), ratio.c_str(), nees.c_str());
       md << buf;
     }
+  }
+  if (section6) {
+    WriteFileAtomically(out_dir + "/summary.md", [&](std::ostream& os) { os << md.str(); });
+    return;
   }
   md << "\n## The paper's statements\n\n";
   auto rmse_of = [&](const std::string& e, const std::string& p) {

@@ -21,6 +21,20 @@
 // estimator's biases with its own model (raw: none removed), averaged over
 // the targets of that scan.
 //
+// SPEC §6 problems (asynchronous scans, clock offsets, reference targets;
+// Problem::HasSection6Features): the estimator is batch-ml-trajectory, the
+// trajectory formulation (batch/trajectory_problem.h) with the rotation
+// model on the simulator's grid (T = the problem's scan_interval_s) in the
+// problem's fusion-centre frame, tied to the run's reference reports if it
+// has any; its bound is that model's posterior covariance at the run's
+// true biases, clock offsets and trajectories (trajectories eliminated),
+// prior included, on the plots the run has. Both at the last scan only.
+// Quantities: the five above per radar, R.time_offset_s, and for every
+// radar but the first R.time_offset_difference_s = Δt_R − Δt_first. No
+// fused/raw rows: the paper's fused position averages the plots of one
+// scan instant, and asynchronous radars have none in common. With
+// truth_from_prior the clock offsets are drawn from their prior too.
+//
 // Scans are counted from 1: "scan k" is the estimate from scans 1..k.
 // The filters run as the paper has them (sensitivities at the measured
 // plots) unless filter_geometry says "fused". Filters report every scan; the batch estimators and the bound are
@@ -46,6 +60,27 @@ namespace radreg {
 
 // SPEC §5.7 estimator names, in the order the summary lists them.
 const std::vector<std::string>& AllEstimators();
+
+// The estimators a study runs by default: AllEstimators(), or on a problem
+// with SPEC §6 features (Problem::HasSection6Features) batch-ml-trajectory
+// alone.
+const std::vector<std::string>& DefaultEstimators(const Problem& problem);
+
+// UsageError if `estimators` asks for one that cannot run on `problem`: on a
+// SPEC §6 problem anything but batch-ml-trajectory (the paper's filters and
+// the per-instant batch estimators need simultaneous scans and synchronised
+// clocks); elsewhere batch-ml-trajectory (the study's bound is the
+// per-instant model's there).
+void CheckEstimatorsFor(const Problem& problem, const std::vector<std::string>& estimators);
+
+class TrajectoryProblem;
+struct CalibrationData;
+
+// Sets every trajectory of *tp (built on run `run` of `problem`, on the
+// simulator's grid: T = the problem's scan interval, origin a multiple of
+// T, frame the fusion centre; CHECKed) to the target's true motion in that
+// run (sim/simulator.h TargetTracks). For the bound; exposed for tests.
+void SetTrueTrajectories(const Problem& problem, int run, const CalibrationData& data, TrajectoryProblem* tp);
 
 struct MonteCarloOptions {
   std::string problem_path;

@@ -100,6 +100,19 @@ struct PendingPlot {
 
 }  // namespace
 
+std::vector<WhiteAccelerationTrack> TargetTracks(const Problem& problem, int run,
+                                                 const SimulationOptions& options) {
+  const std::uint64_t run_seed = RunSeed(problem.seed, run);
+  std::vector<WhiteAccelerationTrack> tracks;
+  for (size_t j = 0; j < problem.targets.size(); ++j) {
+    GaussianGenerator process(
+        StreamSeed(run_seed, NoisePurpose::kTargetMotion, static_cast<int>(j)));
+    tracks.push_back(TargetTrack(problem.targets[j], problem.scan_interval_s, problem.scans,
+                                 options.process_noise ? &process : nullptr));
+  }
+  return tracks;
+}
+
 SimulatedRun Simulate(const Problem& problem, int run, const SimulationOptions& options) {
   Validate(problem, run);
   const bool section6 = problem.HasSection6Features();
@@ -131,13 +144,7 @@ SimulatedRun Simulate(const Problem& problem, int run, const SimulationOptions& 
     measurement_noise.emplace_back(
         StreamSeed(run_seed, NoisePurpose::kMeasurement, static_cast<int>(i)));
   }
-  std::vector<WhiteAccelerationTrack> target_tracks;
-  for (size_t j = 0; j < num_targets; ++j) {
-    GaussianGenerator process(
-        StreamSeed(run_seed, NoisePurpose::kTargetMotion, static_cast<int>(j)));
-    target_tracks.push_back(TargetTrack(problem.targets[j], interval_s, scans,
-                                        options.process_noise ? &process : nullptr));
-  }
+  const std::vector<WhiteAccelerationTrack> target_tracks = TargetTracks(problem, run, options);
   const LocalEnuFrame fusion_frame(problem.fusion_center);
   const auto target_ecef_at = [&](size_t j, double t) {
     return Eigen::Vector3d(fusion_frame.EcefFromEnu(target_tracks[j].PositionAt(t)));

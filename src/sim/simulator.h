@@ -73,6 +73,7 @@
 #include "data/reference.h"
 #include "data/sensors.h"
 #include "data/truth.h"
+#include "sim/motion.h"
 
 namespace radreg {
 
@@ -98,6 +99,11 @@ struct SimulatedRun {
 // target whose interval or sigmas are not > 0; ReadProblem validates the
 // rest.
 SimulatedRun Simulate(const Problem& problem, int run, const SimulationOptions& options);
+
+// The true motion of every target of run `run` (problem order, fusion-centre
+// ENU), exactly as Simulate draws it: for the Cramér-Rao bound of the
+// trajectory model at the true trajectories (montecarlo/montecarlo.h).
+std::vector<WhiteAccelerationTrack> TargetTracks(const Problem& problem, int run, const SimulationOptions& options);
 
 // Writes a run folder (SPEC §5.5): dir/plots.csv, dir/sensors.json,
 // dir/truth.json, dir/truth_targets.csv, and dir/reference.csv (SPEC §6)
