@@ -46,6 +46,18 @@ struct ClockGauge {
 // region when a step fails. Measured on chen2012_adsb run 0 (README).
 constexpr double kTrajectoryInitialTrustRegionRadius = 1e8;
 
+// Ceres' relative function tolerance for this solve (at least). Near the
+// optimum Gauss-Newton converges only linearly here (the cost's curvature
+// along the weakly determined, nonlinear directions — attitude against
+// elevation offset, the range-scale trade — is not in JᵀJ): on
+// chen2012_adsb the cost is final to 1e-7 after 3 iterations, then falls by
+// a factor ~0.3 per iteration for another ~25, ending in rounding-level
+// rejected steps. Stopping when an iteration gains less than 1e-10 of the
+// cost leaves ≲ 1e-10·cost·0.3/0.7 to gain, i.e. a distance from the optimum
+// of ~sqrt(2·1e-10·cost) ≲ 1e-3 posterior σ (measured: 1e-5 σ on every
+// bias of a 60-scan run), for a third of the iterations (README).
+constexpr double kTrajectoryFunctionTolerance = 1e-10;
+
 // Plots closer in time than this are one sample of a radar's track.
 constexpr double kSameStampS = 1e-6;
 
@@ -307,6 +319,7 @@ ceres::Solver::Summary TrajectoryProblem::Solve() {
   if (!targets_.empty()) {
     o.linear_solver_type = ceres::DENSE_SCHUR;
     o.initial_trust_region_radius = kTrajectoryInitialTrustRegionRadius;
+    o.function_tolerance = std::max(o.function_tolerance, kTrajectoryFunctionTolerance);
     auto* ordering = new ceres::ParameterBlockOrdering;
     for (auto& t : targets_) ordering->AddElementToGroup(t.block, 0);
     // One group per bias and clock-offset block, in radar order: within a
