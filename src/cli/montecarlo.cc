@@ -2,6 +2,7 @@
 //
 //   radreg montecarlo --problem P [--runs 100] [--first_run 0] --out DIR
 //                     [--truth_from_prior] [--estimators a,b,...] [--checkpoint_every 10]
+//                     (SPEC §6 problems: batch-ml-trajectory, at the last scan only)
 //                     [--threads 2] [--figures=false]
 //   radreg montecarlo-merge DIR1 DIR2 ... --out DIR [--figures=false]
 //
@@ -15,6 +16,7 @@
 
 #include <gflags/gflags.h>
 #include <glog/logging.h>
+#include <nlohmann/json.hpp>
 
 #include "cli/command.h"
 #include "cli/common_flags.h"
@@ -24,11 +26,15 @@
 
 DEFINE_int32(runs, 100, "montecarlo: number of runs.");
 DEFINE_int32(first_run, 0, "montecarlo: index of the first run (shards: --first_run K --runs N).");
-DEFINE_int32(checkpoint_every, 10, "montecarlo: the batch and the bound are evaluated every this many scans.");
+DEFINE_int32(checkpoint_every, 10,
+             "montecarlo: the batch and the bound are evaluated every this many scans (SPEC §6 problems: "
+             "at the last scan only).");
 DEFINE_bool(truth_from_prior, false,
             "montecarlo: draw each run's true biases from the prior (the Bayesian case) instead of "
             "the problem's fixed truth.");
-DEFINE_string(estimators, "", "montecarlo: comma-separated estimators (default: all nine of SPEC §5.7).");
+DEFINE_string(estimators, "",
+              "montecarlo: comma-separated estimators (default: all nine of SPEC §5.7; on a problem with "
+              "SPEC §6 features, batch-ml-trajectory alone).");
 DEFINE_string(filter_geometry, "measured",
               "montecarlo: the filters' sensitivities at the measured plots (as the paper) or at the "
               "fused target position (radreg's corrected filters): measured | fused.");
@@ -68,7 +74,16 @@ int Finish(const std::string& dir) {
   std::cout << md.rdbuf();
   std::cout << "\nwrote " << dir << "/summary.csv, curves.csv, summary.md";
   bool figures_ok = true;
-  if (FLAGS_figures) {
+  // A SPEC §6 study has its numbers at the last scan only: no curves to draw.
+  bool section6 = false;
+  {
+    std::ifstream in(dir + "/study.json");
+    const nlohmann::json study = nlohmann::json::parse(in, nullptr, false);
+    section6 = study.is_object() && study.value("section6", false);
+  }
+  if (FLAGS_figures && section6) {
+    std::cout << " (no figures: a SPEC §6 study is evaluated at the last scan only)";
+  } else if (FLAGS_figures) {
     figures_ok = MakeFigures(dir);
     if (figures_ok) std::cout << " and the figures (fig7_*.png, fig8_*.png, fig9_*.png)";
   }
