@@ -363,8 +363,9 @@ TEST(MonteCarloSection6, RunIsTheSameWhateverTheHeap) {
 
 // The estimator on a §6 problem: each run's estimate within 4.5 of its own
 // std of the truth (2 runs × 13 quantities: a false alarm has probability
-// ~2e-4 for a consistent estimator), and its std near the bound's (the same
-// model at a point a few σ away: within 25%).
+// ~2e-4 for a consistent estimator), and its std near the bound's: the
+// same information at a point a few σ from the truth (where the prior
+// dominates, as here at 8 scans, within 6% measured; 25% allowed).
 TEST(MonteCarloSection6, TrajectoryEstimatorIsWithinItsStdAndNearTheBound) {
   const Problem p = SmallSection6("chen2012_async.json");
   MonteCarloOptions o;
