@@ -163,7 +163,8 @@ PolishSummary PolishMinimum(ceres::Problem* problem, int threads) {
     const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor, int>> j(
         crs.num_rows, crs.num_cols, static_cast<int>(crs.values.size()), crs.rows.data(), crs.cols.data(),
         crs.values.data());
-    Sparse h = (j.transpose() * j).pruned();
+    const Sparse jc = j;                 // column-major: a sparse-sparse product, not
+    const Sparse h = jc.transpose() * jc;  // a coefficient-wise view (.pruned() was one: O(n^2))
     Eigen::VectorXd scale(n);
     for (int i = 0; i < n; ++i) {
       const double d = h.coeff(i, i);
