@@ -80,6 +80,18 @@ std::vector<RadarContext> Contexts(const CalibrationData& data, const std::vecto
 
 void FinishResult(const CalibrationData& data, const BiasInformation& info, CalibrationResult* result);
 
+// What every result says of its input before anything is estimated.
+CalibrationResult ResultFor(const CalibrationData& data, const Sensors& sensors, const BatchOptions& options) {
+  CalibrationResult res;
+  res.options = options;
+  res.radar_ids = data.radar_ids;
+  res.mean_range_m = data.mean_range_m;
+  res.plots_total = static_cast<int>(data.plots.size());
+  res.sensors_without_plots = data.sensors_without_plots;
+  for (int s : data.sensor_index) res.sensors.push_back(sensors.radars[s]);
+  return res;
+}
+
 // The trajectory formulation's part of RunBatch: builds and solves the
 // problem, fills the counts, estimates and parameter space of *res and
 // returns the information.
@@ -140,13 +152,7 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
                            const std::vector<BiasVector>& start,
                            const std::vector<double>& start_time_offsets) {
   const auto t0 = std::chrono::steady_clock::now();
-  CalibrationResult res;
-  res.options = options;
-  res.radar_ids = data.radar_ids;
-  res.mean_range_m = data.mean_range_m;
-  res.plots_total = static_cast<int>(data.plots.size());
-  res.sensors_without_plots = data.sensors_without_plots;
-  for (int s : data.sensor_index) res.sensors.push_back(sensors.radars[s]);
+  CalibrationResult res = ResultFor(data, sensors, options);
   res.time_offsets_s.assign(data.radar_ids.size(), 0.0);
   if (options.formulation == Formulation::kTrajectory) {
     FinishResult(data, RunTrajectory(data, sensors, options, solve, start, start_time_offsets, &res), &res);
@@ -287,13 +293,7 @@ CalibrationResult EvaluateTrajectoryModel(const CalibrationData& data, const Sen
                                           const std::vector<double>& time_offsets,
                                           const std::function<void(TrajectoryProblem*)>& set_trajectories) {
   CHECK(options.formulation == Formulation::kTrajectory);
-  CalibrationResult res;
-  res.options = options;
-  res.radar_ids = data.radar_ids;
-  res.mean_range_m = data.mean_range_m;
-  res.plots_total = static_cast<int>(data.plots.size());
-  res.sensors_without_plots = data.sensors_without_plots;
-  for (int s : data.sensor_index) res.sensors.push_back(sensors.radars[s]);
+  CalibrationResult res = ResultFor(data, sensors, options);
   FinishResult(data, RunTrajectory(data, sensors, options, false, biases, time_offsets, &res, set_trajectories),
                &res);
   return res;
