@@ -171,9 +171,7 @@ void BatchProblem::AddMl() {
       plots_used_ += n;
     }
     reduced->Finish();
-    std::vector<double*> bias_blocks;
-    for (int r : reduced->slot_radars()) bias_blocks.push_back(biases_[r].data());
-    problem_->AddResidualBlock(reduced, nullptr, bias_blocks);
+    problem_->AddResidualBlock(reduced, nullptr, BiasBlocks(reduced->slot_radars()));
     ml_normal_ = reduced;
     return;
   }
@@ -283,9 +281,7 @@ void BatchProblem::AddPairwiseFast() {
     }
     all->AddPairs(std::move(pairs), pair_whitening);
     all->Finish();
-    std::vector<double*> blocks;
-    for (int r : all->slot_radars()) blocks.push_back(biases_[r].data());
-    problem_->AddResidualBlock(all, nullptr, blocks);
+    problem_->AddResidualBlock(all, nullptr, BiasBlocks(all->slot_radars()));
     pairwise_normal_ = all;
     return;
   }
@@ -368,6 +364,12 @@ void BatchProblem::SetBiases(const std::vector<BiasVector>& biases) {
     for (int b = 0; b < kNumBiases; ++b)
       if (!fixed_[r][b]) biases_[r][b] = biases[r][b];
   if (attitude_cache_) attitude_cache_->Update();
+}
+
+std::vector<double*> BatchProblem::BiasBlocks(const std::vector<int>& radars) {
+  std::vector<double*> blocks;
+  for (int r : radars) blocks.push_back(biases_[r].data());
+  return blocks;
 }
 
 bool BatchProblem::Usable(const PlotGeometry& g) const {

@@ -211,6 +211,8 @@ class BatchProblem {
   };
   FlatGroups FlatUsableGroups();
   bool Usable(const PlotGeometry& g) const;
+  // The bias blocks of these radars, in order (an aggregated cost function's slots).
+  std::vector<double*> BiasBlocks(const std::vector<int>& radars);
 
   bool solved_ = false;
   PolishSummary polish_;

@@ -115,7 +115,7 @@ PolishSummary PolishMinimum(ceres::Problem* problem, int threads) {
   }
 
   // x <- x0 [+] step, block by block through its manifold.
-  auto move = [&](const std::vector<std::vector<double>>& x0, const Eigen::VectorXd& step) {
+  auto place = [&](const std::vector<std::vector<double>>& x0, const Eigen::VectorXd& step) {
     for (size_t k = 0; k < eo.parameter_blocks.size(); ++k) {
       double* x = eo.parameter_blocks[k];
       const ceres::Manifold* m = problem->GetManifold(x);
@@ -152,8 +152,7 @@ PolishSummary PolishMinimum(ceres::Problem* problem, int threads) {
       const double b = g.dot(last_step);
       if (a < 0.0 && b > 0.0) {
         const double alpha = -a / (b - a);
-        std::vector<std::vector<double>> start = before;
-        move(start, alpha * last_step);
+        place(before, alpha * last_step);
         secant_done = true;
         continue;
       }
@@ -186,7 +185,7 @@ PolishSummary PolishMinimum(ceres::Problem* problem, int threads) {
       break;
     }
     save();
-    move(before, delta);
+    place(before, delta);
     double new_cost = 0.0;
     const bool ok = problem->Evaluate(eo, &new_cost, nullptr, nullptr, nullptr);
     if (!ok || !(new_cost <= cost + kPolishCostSlack * std::max(1.0, cost))) {

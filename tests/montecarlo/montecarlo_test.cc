@@ -44,20 +44,27 @@ MonteCarloOptions Options(const std::string& dir, int first, int runs) {
   return o;
 }
 
-TEST(MonteCarlo, TwoMergedShardsEqualOneStudy) {
-  TempDir tmp;
-  const Problem p = Small();
-  std::ostringstream log;
-  ComputeMonteCarloRuns(p, Options(tmp.Sub("all"), 0, 3), log);
+// Runs 0-2 as one study into tmp/all and as shards (0-1, 2) merged into
+// tmp/merged; the summaries must be the same bytes.
+template <class MakeOptions>
+void ExpectShardsMergeToOneStudy(const Problem& p, MakeOptions options, TempDir& tmp, std::ostringstream& log) {
+  ComputeMonteCarloRuns(p, options(tmp.Sub("all"), 0, 3), log);
   SummarizeMonteCarlo({tmp.Sub("all")}, tmp.Sub("all"));
-  ComputeMonteCarloRuns(p, Options(tmp.Sub("a"), 0, 2), log);
-  ComputeMonteCarloRuns(p, Options(tmp.Sub("b"), 2, 1), log);
+  ComputeMonteCarloRuns(p, options(tmp.Sub("a"), 0, 2), log);
+  ComputeMonteCarloRuns(p, options(tmp.Sub("b"), 2, 1), log);
   SummarizeMonteCarlo({tmp.Sub("b"), tmp.Sub("a")}, tmp.Sub("merged"));
   for (const char* f : {"summary.csv", "curves.csv", "summary.md"}) {
     const std::string one = ReadBytes(tmp.Sub("all/") + f);
     EXPECT_FALSE(one.empty()) << f;
     EXPECT_EQ(one, ReadBytes(tmp.Sub("merged/") + f)) << f;
   }
+}
+
+TEST(MonteCarlo, TwoMergedShardsEqualOneStudy) {
+  TempDir tmp;
+  const Problem p = Small();
+  std::ostringstream log;
+  ExpectShardsMergeToOneStudy(p, Options, tmp, log);
   // Every requested estimator and the bound are in the summary; runs = 3.
   const std::string summary = ReadBytes(tmp.Sub("all/summary.csv"));
   for (const char* e : {"batch-ml-rotation,R1.azimuth_minus_yaw_deg,3,", "obem-kf,R2.pitch_deg,3,",
@@ -180,17 +187,8 @@ TEST(MonteCarloSection6, DefaultStudyRunsTheTrajectoryEstimatorAndMergesByteIden
   TempDir tmp;
   const Problem p = SmallSection6();
   std::ostringstream log;
-  ComputeMonteCarloRuns(p, Section6Options(tmp.Sub("all"), 0, 3), log);
-  SummarizeMonteCarlo({tmp.Sub("all")}, tmp.Sub("all"));
+  ExpectShardsMergeToOneStudy(p, Section6Options, tmp, log);
   EXPECT_NE(log.str().find("skipping the 9 estimators of SPEC §5.7"), std::string::npos) << log.str();
-  ComputeMonteCarloRuns(p, Section6Options(tmp.Sub("a"), 0, 2), log);
-  ComputeMonteCarloRuns(p, Section6Options(tmp.Sub("b"), 2, 1), log);
-  SummarizeMonteCarlo({tmp.Sub("b"), tmp.Sub("a")}, tmp.Sub("merged"));
-  for (const char* f : {"summary.csv", "curves.csv", "summary.md"}) {
-    const std::string one = ReadBytes(tmp.Sub("all/") + f);
-    EXPECT_FALSE(one.empty()) << f;
-    EXPECT_EQ(one, ReadBytes(tmp.Sub("merged/") + f)) << f;
-  }
   const std::string summary = ReadBytes(tmp.Sub("all/summary.csv"));
   EXPECT_EQ(summary.rfind("estimator,parameter,runs,rmse,mean_error,crb_std,nees\n", 0), 0u);
   CsvReader r(tmp.Sub("all/summary.csv"));
