@@ -33,7 +33,12 @@ NormalEquations Reduce(const std::vector<NormalEquationSums>& chunks, int slots,
 }
 
 bool CompressedResidual(const NormalEquations& ne, int slots, double* residuals, double** jacobians) {
-  const int n = kNumBiases * slots;
+  return CompressedResidual(ne, std::vector<int>(slots, kNumBiases), residuals, jacobians);
+}
+
+bool CompressedResidual(const NormalEquations& ne, const std::vector<int>& block_sizes, double* residuals,
+                        double** jacobians) {
+  const int n = static_cast<int>(ne.jtr.size());
   // Decomposed Jacobi-scaled, H = D⁻¹ (V Λ Vᵀ) D⁻¹ with D = diag(H)^-1/2,
   // F = D⁻¹ V Λ^1/2: the rounding of the decomposition is then relative to
   // the scaled matrix, whose condition number is that of the problem, not of
@@ -55,18 +60,22 @@ bool CompressedResidual(const NormalEquations& ne, int slots, double* residuals,
   Eigen::Map<Eigen::VectorXd>(residuals, n) = top;
   residuals[n] = std::sqrt(std::max(ne.squared_norm - top.squaredNorm(), 0.0));
   if (jacobians == nullptr) return true;
-  for (int s = 0; s < slots; ++s) {
+  int column = 0;
+  for (size_t s = 0; s < block_sizes.size(); column += block_sizes[s], ++s) {
     if (jacobians[s] == nullptr) continue;
-    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, kNumBiases, Eigen::RowMajor>> j(jacobians[s], n + 1,
-                                                                                     kNumBiases);
-    j.topRows(n) = rows.middleCols(kNumBiases * s, kNumBiases);
+    const int size = block_sizes[s];
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> j(jacobians[s], n + 1, size);
+    j.topRows(n) = rows.middleCols(column, size);
     j.row(n).setZero();
   }
   return true;
 }
 
 void CostOnlyResidual(double squared_norm, int slots, double* residuals) {
-  const int n = kNumBiases * slots;
+  CostOnlyResidualOfSize(squared_norm, kNumBiases * slots, residuals);
+}
+
+void CostOnlyResidualOfSize(double squared_norm, int n, double* residuals) {
   std::fill(residuals, residuals + n, 0.0);
   residuals[n] = std::sqrt(squared_norm);
 }

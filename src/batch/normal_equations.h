@@ -80,9 +80,15 @@ NormalEquations Reduce(const std::vector<NormalEquationSums>& chunks, int slots,
 // ((n + 1) x 7, row-major) for the normal equations of `slots` bias blocks.
 // False if the eigen-decomposition fails.
 bool CompressedResidual(const NormalEquations& ne, int slots, double* residuals, double** jacobians);
+// The same for parameter blocks of any sizes, in order (their sum is H's
+// size): jacobians[s] is (n + 1) x block_sizes[s], row-major.
+bool CompressedResidual(const NormalEquations& ne, const std::vector<int>& block_sizes, double* residuals,
+                        double** jacobians);
 
 // ρ = (0, ..., 0, sqrt(s)) for an evaluation without Jacobians.
 void CostOnlyResidual(double squared_norm, int slots, double* residuals);
+// ρ = (0, ..., 0, sqrt(s)) of n + 1 entries.
+void CostOnlyResidualOfSize(double squared_norm, int n, double* residuals);
 
 }  // namespace radreg
 

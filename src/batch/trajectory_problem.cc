@@ -204,18 +204,24 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
   // solution's last bits depend on the heap (runs must be pure functions
   // of their inputs: the Monte Carlo's shards merge byte-identically).
   trajectory_storage_.assign(eligible.size() * grid_.block_size(), 0.0);
+  auto motion_sigma = [&](int t) {
+    const std::string& id = data.target_ids[t];
+    auto it = sensors.target_motion.find(id);
+    if (it == sensors.target_motion.end()) it = sensors.target_motion.find("default");
+    if (it == sensors.target_motion.end()) return Eigen::Vector3d::Constant(kDefaultTrajectoryAccelNoiseMps2).eval();
+    return Eigen::Vector3d(it->second.accel_noise_mps2[0], it->second.accel_noise_mps2[1],
+                           it->second.accel_noise_mps2[2]);
+  };
+  bool fast = !options.reference_autodiff && !eligible.empty();
+  for (int t : eligible) fast &= (motion_sigma(t).array() > 0.0).all();
+  if (fast) {
+    fast_ = new TrajectoryNormalEquations(data, options.model, grid_, frame_, &tracks_, options.threads);
+  }
   for (int t : eligible) {
     targets_.emplace_back();
     TargetModel& m = targets_.back();
     m.target = t;
-    const std::string& id = data.target_ids[t];
-    auto it = sensors.target_motion.find(id);
-    if (it == sensors.target_motion.end()) it = sensors.target_motion.find("default");
-    if (it != sensors.target_motion.end()) {
-      for (int a = 0; a < 3; ++a) m.sigma[a] = it->second.accel_noise_mps2[a];
-    } else {
-      m.sigma.setConstant(kDefaultTrajectoryAccelNoiseMps2);
-    }
+    m.sigma = motion_sigma(t);
     // Start: a straight line fitted to the positions the plots imply at the
     // starting biases and clock offsets.
     const std::vector<int>& plots = by_target[t];
@@ -240,6 +246,17 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
     m.block = trajectory_storage_.data() + (targets_.size() - 1) * grid_.block_size();
     for (int a = 0; a < 3; ++a) m.block[3 + a] = v[a];
     double* block = m.block;
+    for (int c = 0; c < grid_.block_size(); ++c)
+      if (!(c >= 6 && !(m.sigma[(c - 6) % 3] > 0.0))) m.free_columns.push_back(c);
+    if (fast_) {
+      std::vector<const ReferencePoint*> refs;
+      for (const ReferencePoint& ref : options.trajectory.reference)
+        if (ref.target == t) refs.push_back(&ref);
+      references_used_ += static_cast<int>(refs.size());
+      plots_used_ += static_cast<int>(plots.size());
+      fast_->AddTarget(plots, m.anchor_enu, m.sigma, refs, block);
+      continue;
+    }
     problem_->AddParameterBlock(block, grid_.block_size());
     for (int i : plots) {
       const PlotGeometry& g = data.plots[i];
@@ -263,11 +280,16 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
       ++references_used_;
     }
     std::vector<int> held;
-    for (int c = 0; c < grid_.block_size(); ++c) {
-      const bool is_held = c >= 6 && !(m.sigma[(c - 6) % 3] > 0.0);
-      (is_held ? held : m.free_columns).push_back(c);
-    }
+    for (int c = 0; c < grid_.block_size(); ++c)
+      if (c >= 6 && !(m.sigma[(c - 6) % 3] > 0.0)) held.push_back(c);
     if (!held.empty()) problem_->SetManifold(block, new ceres::SubsetManifold(grid_.block_size(), held));
+  }
+
+  if (fast_) {
+    fast_->Finish();
+    std::vector<double*> blocks;
+    for (int r : fast_->slot_radars()) blocks.push_back(biases_[r].data()), blocks.push_back(&time_offsets_[r]);
+    problem_->AddResidualBlock(fast_, nullptr, blocks);
   }
 
   // Priors and held parameters.
@@ -316,6 +338,22 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
 
 ceres::Solver::Summary TrajectoryProblem::Solve() {
   ceres::Solver::Options o = BaseSolverOptions(options_);
+  if (fast_) {
+    // A problem in the biases and clock offsets only (8 per radar).
+    o.linear_solver_type = ceres::DENSE_QR;
+    o.initial_trust_region_radius = kTrajectoryInitialTrustRegionRadius;
+    ceres::Solver::Summary summary;
+    ceres::Solve(o, problem_.get(), &summary);
+    VLOG(1) << summary.FullReport();
+    if (summary.IsSolutionUsable()) polish_ = PolishMinimum(problem_.get(), options_.threads);
+    // The trajectories at the final biases (the last evaluation may have
+    // been of a rejected step).
+    std::vector<const double*> params;
+    for (int r : fast_->slot_radars()) params.push_back(biases_[r].data()), params.push_back(&time_offsets_[r]);
+    fast_->Accumulate(params.data(), false, true);
+    for (size_t i = 0; i < targets_.size(); ++i) fast_->GetBlock(static_cast<int>(i), targets_[i].block);
+    return summary;
+  }
   if (!targets_.empty()) {
     o.linear_solver_type = ceres::DENSE_SCHUR;
     o.initial_trust_region_radius = kTrajectoryInitialTrustRegionRadius;
@@ -348,7 +386,22 @@ BiasInformation TrajectoryProblem::Information() const {
   info.prior = Eigen::MatrixXd::Zero(n, n);
   std::vector<double*> blocks;
   std::vector<RowMajorMatrix> jac;
+  if (fast_) {
+    // At the trajectories as they are (solved, started or set).
+    std::vector<const double*> params;
+    for (int r : fast_->slot_radars()) params.push_back(biases_[r].data()), params.push_back(&time_offsets_[r]);
+    const NormalEquations ne = fast_->Accumulate(params.data(), true, false);
+    const auto& slots = fast_->slot_radars();
+    auto column = [&](int slot_column) {
+      const int s = slot_column / TrajectoryNormalEquations::kSlotSize;
+      const int b = slot_column % TrajectoryNormalEquations::kSlotSize;
+      return b < kNumBiases ? kNumBiases * slots[s] + b : kNumBiases * num_radars + slots[s];
+    };
+    for (int i = 0; i < ne.jtj.rows(); ++i)
+      for (int j = 0; j < ne.jtj.cols(); ++j) info.data(column(i), column(j)) = ne.jtj(i, j);
+  }
   for (const TargetModel& m : targets_) {
+    if (fast_) break;
     const int nf = static_cast<int>(m.free_columns.size());
     Eigen::MatrixXd hxx = Eigen::MatrixXd::Zero(nf, nf);
     Eigen::MatrixXd hxb = Eigen::MatrixXd::Zero(nf, n);
@@ -402,6 +455,7 @@ void TrajectoryProblem::SetTrajectory(int i, const Eigen::Vector3d& position_at_
   const int n = std::min(grid_.intervals(), static_cast<int>(accelerations.size()));
   for (int k = 0; k < n; ++k)
     for (int a = 0; a < 3; ++a) m.block[WhiteAccelerationGrid::AccelerationIndex(k) + a] = accelerations[k][a];
+  if (fast_) fast_->SetBlock(i, m.block);
 }
 
 bool TrajectoryProblem::TargetEcef(int target, double t, Eigen::Vector3d* ecef) const {

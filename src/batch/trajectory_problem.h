@@ -17,7 +17,11 @@
 //   - the bias priors (ceres::NormalPrior, as in BatchProblem) and a
 //     NormalPrior on each estimated Δt that has a prior std.
 // The trajectory blocks are an independent set (no residual touches two),
-// eliminated by DENSE_SCHUR.
+// eliminated by DENSE_SCHUR; or, the fast path (fast_path()), every plot,
+// motion-prior and reference residual is one TrajectoryNormalEquations
+// over the bias and clock-offset blocks, which solves the trajectories
+// inside each evaluation. Either way Gauss-Newton polish steps
+// (PolishMinimum) follow Levenberg-Marquardt on the fast path.
 //
 // Grid: T = TrajectoryOptions::interval_s (0: the smallest radar scan
 // interval of the log); intervals [kT, (k+1)T) of the log's time axis,
@@ -48,6 +52,8 @@
 #include "batch/batch_problem.h"
 #include "batch/information.h"
 #include "batch/plot_geometry.h"
+#include "batch/problem_blocks.h"
+#include "batch/trajectory_normal_equations.h"
 #include "data/sensors.h"
 #include "residuals/trajectory.h"
 #include "residuals/trajectory_residual.h"
@@ -91,6 +97,13 @@ class TrajectoryProblem {
   bool TargetEcef(int target, double t, Eigen::Vector3d* ecef) const;
 
   ceres::Problem& problem() { return *problem_; }
+  // True when the trajectories are eliminated inside one cost function
+  // (batch/trajectory_normal_equations.h: the default whenever every
+  // target's motion noise is positive on every axis); false for the joint
+  // problem Ceres' Schur solver eliminates (BatchOptions::reference_autodiff,
+  // or an axis held at w = 0). Both have the same minimum and information.
+  bool fast_path() const { return fast_ != nullptr; }
+  const PolishSummary& polish() const { return polish_; }
 
   // Sets the trajectory of targets()[i]: position and velocity at the
   // grid's origin (fusion-centre ENU, m and m/s) and w_k for k = 0 ..
@@ -126,6 +139,8 @@ class TrajectoryProblem {
   std::vector<TargetModel> targets_;  // reserved up front: Ceres holds pointers
   std::vector<double> trajectory_storage_;  // every target's block, in target order
   std::vector<ceres::ResidualBlockId> prior_blocks_;
+  TrajectoryNormalEquations* fast_ = nullptr;  // owned by problem_
+  PolishSummary polish_;
   std::unordered_map<const double*, int> column_of_block_;  // bias / Δt block -> first column
 
   int plots_used_ = 0;

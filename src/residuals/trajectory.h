@@ -121,6 +121,54 @@ class WhiteAccelerationGrid {
     if (velocity) *velocity = v;
   }
 
+  // The same trajectories in the uniform quadratic B-spline basis (the
+  // fast path, batch/trajectory_normal_equations.h): the C¹ piecewise
+  // quadratics on the grid are also p(t) = Σ_i c_i B_i(t), i = 0 .. N+1,
+  // with on interval k (u = τ / T, only three coefficients)
+  //
+  //   p = ½(1-u)² c_k + ½(1 + 2u - 2u²) c_{k+1} + ½u² c_{k+2},
+  //   p' = ((u-1) c_k + (1-2u) c_{k+1} + u c_{k+2}) / T,
+  //   w_k = p'' = (c_k - 2 c_{k+1} + c_{k+2}) / T²,
+  //
+  // so a plot touches 9 parameters and the motion prior is a second
+  // difference: banded normal equations instead of dense ones. Returns k;
+  // b, db (3 each; db may be null) the weights of c_k, c_{k+1}, c_{k+2}.
+  int SplineBasis(double t, double* b, double* db) const {
+    double tau;
+    const int k = IntervalOf(t, &tau);
+    const double u = tau / interval_s_;
+    b[0] = 0.5 * (1.0 - u) * (1.0 - u);
+    b[1] = 0.5 * (1.0 + 2.0 * u - 2.0 * u * u);
+    b[2] = 0.5 * u * u;
+    if (db) {
+      db[0] = (u - 1.0) / interval_s_;
+      db[1] = (1.0 - 2.0 * u) / interval_s_;
+      db[2] = u / interval_s_;
+    }
+    return k;
+  }
+  // block [p0, v0, w_0 ..] -> spline coefficients c (3 (N + 2), c_i at 3i):
+  // c_0 = p0 - ½T v0, c_1 = p0 + ½T v0, c_{k+2} = 2 c_{k+1} - c_k + T² w_k.
+  void SplineFromBlock(const double* block, double* c) const {
+    const double T = interval_s_;
+    for (int a = 0; a < 3; ++a) {
+      c[a] = block[a] - 0.5 * T * block[3 + a];
+      c[3 + a] = block[a] + 0.5 * T * block[3 + a];
+      for (int k = 0; k < intervals_; ++k)
+        c[3 * (k + 2) + a] = 2.0 * c[3 * (k + 1) + a] - c[3 * k + a] + T * T * block[AccelerationIndex(k) + a];
+    }
+  }
+  // The inverse: p0 = ½(c_0 + c_1), v0 = (c_1 - c_0) / T, w_k as above.
+  void BlockFromSpline(const double* c, double* block) const {
+    const double T = interval_s_;
+    for (int a = 0; a < 3; ++a) {
+      block[a] = 0.5 * (c[a] + c[3 + a]);
+      block[3 + a] = (c[3 + a] - c[a]) / T;
+      for (int k = 0; k < intervals_; ++k)
+        block[AccelerationIndex(k) + a] = (c[3 * k + a] - 2.0 * c[3 * (k + 1) + a] + c[3 * (k + 2) + a]) / (T * T);
+    }
+  }
+
   // The same position for any scalar (ceres::Jet in t and the block): the
   // interval is chosen from t's scalar part. Used by tests as the full
   // automatic-differentiation reference of the analytic map.

@@ -199,17 +199,30 @@ class TrajectoryMotionPrior : public ceres::CostFunction {
   std::vector<double> weight_;
 };
 
+// A reference report's whitened residual as an affine map of the target's
+// position p (relative to its anchor, fusion-centre ENU): e = map p + offset,
+// i.e. e = L (anchor + p) - W E_refᵀ (X_ref - X_f), L = W E_refᵀ R_f.
+struct ReferenceMap {
+  Eigen::Matrix3d map;
+  Eigen::Vector3d offset;
+};
+inline ReferenceMap ReferenceMapOf(const ReferencePoint& ref, const TrajectoryFrame& frame,
+                                   const Eigen::Vector3d& anchor_enu) {
+  const Eigen::Vector3d w(1.0 / ref.sigma_horizontal_m, 1.0 / ref.sigma_horizontal_m, 1.0 / ref.sigma_vertical_m);
+  ReferenceMap m;
+  m.map = w.asDiagonal() * ref.ecef_from_enu.transpose() * frame.ecef_from_enu;
+  m.offset = m.map * anchor_enu - w.asDiagonal() * ref.ecef_from_enu.transpose() * (ref.ecef - frame.origin_ecef);
+  return m;
+}
+
 class ReferenceResidual : public ceres::CostFunction {
  public:
   ReferenceResidual(const ReferencePoint& ref, const TrajectoryFrame& frame,
                     const Eigen::Vector3d& anchor_enu, const WhiteAccelerationGrid& grid)
       : grid_(grid) {
-    const Eigen::Vector3d w(1.0 / ref.sigma_horizontal_m, 1.0 / ref.sigma_horizontal_m,
-                            1.0 / ref.sigma_vertical_m);
-    // e = L (anchor + p) - L_ref, L = W E_refᵀ R_f.
-    map_ = w.asDiagonal() * ref.ecef_from_enu.transpose() * frame.ecef_from_enu;
-    offset_ = map_ * anchor_enu -
-              w.asDiagonal() * ref.ecef_from_enu.transpose() * (ref.ecef - frame.origin_ecef);
+    const ReferenceMap m = ReferenceMapOf(ref, frame, anchor_enu);
+    map_ = m.map;
+    offset_ = m.offset;
     a_.resize(grid.coefficients());
     used_ = std::min(grid.coefficients(), grid.Coefficients(ref.time_s, a_.data(), nullptr) + 3);
     set_num_residuals(3);

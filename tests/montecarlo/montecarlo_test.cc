@@ -262,7 +262,7 @@ TEST(MonteCarloSection6, TrueTrajectoriesAreTheSimulatedOnes) {
 }
 
 // The bound's rows equal an independent computation of the same
-// posterior: the full Jacobian of every residual (plots, motion prior,
+// posterior (and the fast path's the joint problem's): the full Jacobian of every residual (plots, motion prior,
 // reference reports, bias and clock-offset priors) over every parameter
 // (biases, offsets and every trajectory entry), from Ceres at the true
 // biases, offsets and trajectories, J^T J inverted densely, and each
@@ -283,6 +283,11 @@ TEST(MonteCarloSection6, BoundMatchesAnIndependentComputation) {
   o.trajectory.frame_origin = p.fusion_center;
   o.trajectory.reference = ReferencePoints(sim.reference, data);
   ASSERT_FALSE(o.trajectory.reference.empty());
+  // The joint problem (every trajectory a parameter block of its own), so
+  // that Ceres' Jacobian holds every column; the Monte Carlo's bound comes
+  // from the fast path, which eliminates the trajectories inside one cost
+  // function (batch/trajectory_normal_equations.h).
+  o.reference_autodiff = true;
   std::vector<BiasVector> truth;
   std::vector<double> offsets;
   for (const std::string& id : data.radar_ids)

@@ -1,0 +1,130 @@
+// The fast path of the trajectory formulation (batch/trajectory_problem.h):
+// every plot, motion-prior and reference residual as ONE Ceres cost function
+// over the radars' bias and clock-offset blocks, each target's trajectory
+// eliminated exactly inside it, as MlNormalEquations does for the
+// per-instant targets (variable projection, Golub & Pereyra 1973; Kaufman's
+// reduced Gauss-Newton matrix, 1975; see batch/ml_normal_equations.h).
+//
+// For fixed biases β and clock offsets Δt the targets separate:
+//
+//   f(β, Δt) = Σ_targets min_c [ Σ_plots |e(β, Δt, p(τ; c))|² + |prior(c)|² + Σ_refs |e_ref(c)|² ]
+//
+// with c the target's trajectory in the spline basis of
+// WhiteAccelerationGrid::SplineBasis (the same trajectories as the
+// [p0, v0, w] block, another basis): a plot touches 9 of the 3 (N + 2)
+// parameters, the motion prior w_k / σ is a second difference and a
+// reference report touches 9, so the target's Gauss-Newton matrix is a
+// band of half-width 8 (batch/band_cholesky.h: O(N) per factorisation
+// instead of the O(N³) of the dense 612-wide block Ceres' Schur solver
+// eliminates). Each evaluation solves every target's problem by
+// Gauss-Newton from the trajectory the problem started with (so the
+// result is a function of (β, Δt) alone; steps halved while they do not
+// decrease the target's cost, the stop and the unchecked small steps of
+// kTargetDecrement / kTargetUncheckedDecrement), then accumulates per
+// target the Schur complement of its trajectory,
+//
+//   H = Σ (J_bᵀJ_b - H_bc A⁻¹ H_cb),   g = Σ (J_bᵀe - H_bc A⁻¹ J_cᵀe),   s = Σ (|e|² - bᵀA⁻¹b),
+//
+// b = J_cᵀe, A = J_cᵀJ_c (plots, prior and references), and hands them to
+// Ceres compressed (batch/normal_equations.h). Per plot the residual and
+// its Jacobians in (β, Δt, p) are those of the joint problem's
+// TrajectoryPlotCost: automatic differentiation of the one measurement
+// model, TrajectoryPlotMeasurement; ∂e/∂Δt = ∂e/∂Δt|_p - ∂e/∂p v(τ).
+//
+// Requires every target's motion noise positive on every axis (an axis
+// held at w = 0 is a constraint, not a band: TrajectoryProblem keeps the
+// joint problem then). Parallel over targets, reduced in target order: the
+// result does not depend on the number of threads. Evaluations are not
+// thread-safe with each other (the last trajectories are kept).
+//
+// Parameter blocks: per radar with plots ("slot", in radar order) its
+// biases (7) then its clock offset (1); residuals 8 N_slots + 1.
+#ifndef RADREG_BATCH_TRAJECTORY_NORMAL_EQUATIONS_H_
+#define RADREG_BATCH_TRAJECTORY_NORMAL_EQUATIONS_H_
+
+#include <memory>
+#include <vector>
+
+#include <ceres/cost_function.h>
+#include <Eigen/Core>
+
+#include "batch/batch_problem.h"
+#include "batch/normal_equations.h"
+#include "batch/plot_geometry.h"
+#include "batch/trajectory_options.h"
+#include "residuals/trajectory.h"
+#include "residuals/trajectory_residual.h"
+
+namespace radreg {
+
+class TrajectoryNormalEquations final : public ceres::CostFunction {
+ public:
+  static constexpr int kSlotSize = kNumBiases + 1;  // β then Δt
+
+  // data, tracks (one per radar) and frame must outlive this object.
+  TrajectoryNormalEquations(const CalibrationData& data, ModelKind model, const WhiteAccelerationGrid& grid,
+                            const TrajectoryFrame& frame, const std::vector<RadarTrack>* tracks, int threads);
+
+  // A target: its plots (indices into data.plots), anchor (fusion-centre
+  // ENU), motion noise σ (every axis > 0), reference reports, and the
+  // trajectory every solve starts from ([p0, v0, w] block).
+  void AddTarget(const std::vector<int>& plots, const Eigen::Vector3d& anchor_enu, const Eigen::Vector3d& sigma,
+                 const std::vector<const ReferencePoint*>& references, const double* start_block);
+  // Call once after the last AddTarget.
+  void Finish();
+
+  const std::vector<int>& slot_radars() const { return slot_radars_; }
+  int num_targets() const { return static_cast<int>(targets_.size()); }
+
+  // H, g and s in the slots' parameters (8 per slot) at `slot_parameters`
+  // (per slot its β block then its Δt block, as Evaluate's parameters).
+  // solve: each target at its optimum for them (kept); else at the kept
+  // trajectories as they are (the information at given trajectories: the
+  // Monte Carlo's bound, an unsolved problem).
+  NormalEquations Accumulate(double const* const* slot_parameters, bool jacobians, bool solve) const;
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+  // Target i's kept trajectory as a [p0, v0, w] block / set from one.
+  void GetBlock(int i, double* block) const;
+  void SetBlock(int i, const double* block);
+  // Inner Gauss-Newton iterations of the last evaluation, summed over targets.
+  int last_inner_iterations() const { return last_inner_iterations_; }
+
+ private:
+  struct Target {
+    std::vector<int> plots;
+    Eigen::Vector3d anchor_enu;
+    Eigen::Vector3d sigma;
+    std::vector<ReferenceMap> references;
+    std::vector<double> reference_times;
+    Eigen::VectorXd start;  // spline coefficients
+  };
+  struct Terms;  // one evaluation of a target's residuals (the .cc)
+
+  double EvaluateTarget(const Target& t, const Eigen::VectorXd& c, double const* const* slot_parameters,
+                        bool jacobians, Terms* out) const;
+
+  const CalibrationData& data_;
+  const ModelKind model_;
+  const WhiteAccelerationGrid grid_;
+  const TrajectoryFrame frame_;
+  const std::vector<RadarTrack>* tracks_;
+  const int threads_;
+  std::vector<int> slot_of_radar_;
+  std::vector<int> slot_radars_;
+  std::vector<Target> targets_;
+  // Per plot (index into data.plots) its measurement functor (autodiff over
+  // β, Δt, p; the anchor is that of its target).
+  std::vector<std::unique_ptr<ceres::CostFunction>> plot_costs_;
+  std::vector<int> plot_cost_of_;  // data.plots index -> plot_costs_ index, -1 if unused
+
+  mutable std::vector<Eigen::VectorXd> kept_;  // per target, spline coefficients
+  mutable std::vector<double> evaluated_at_;
+  mutable bool evaluated_ = false;
+  mutable int last_inner_iterations_ = 0;
+};
+
+}  // namespace radreg
+
+#endif  // RADREG_BATCH_TRAJECTORY_NORMAL_EQUATIONS_H_
