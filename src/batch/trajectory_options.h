@@ -38,6 +38,13 @@ struct TrajectoryOptions {
   std::optional<Geodetic> frame_origin;
   // Reference reports tying the trajectories (empty: none).
   std::vector<ReferencePoint> reference;
+  // Without a reference report and with every radar's clock offset free,
+  // an offset common to all radars is not separable from the targets'
+  // unknown motion (batch/trajectory_problem.h): by default the solve holds
+  // the offsets' mean and the data carry no information on it. true: let
+  // the data speak on it anyway (what they say then comes from the
+  // acceleration grid's phase and the platforms' velocity differences).
+  bool estimate_common_offset = false;
 };
 
 }  // namespace radreg

@@ -24,16 +24,20 @@ auto WithModel(ModelKind kind, F&& f) {
   return f(AbcmModel{});
 }
 
-// (mean of the clock offsets - mean at the start) / kClockGaugeS.
+// (mean of the clock offsets - held mean) / scale: kClockGaugeS where the
+// common offset is estimated but would be an exact null direction,
+// kHeldClockGaugeS where it is held (the header).
 constexpr double kClockGaugeS = 1.0;
+constexpr double kHeldClockGaugeS = 1e-3;
 struct ClockGauge {
-  double start_mean;
+  double mean;
   int n;
+  double scale;
   template <typename T>
   bool operator()(T const* const* dt, T* residual) const {
     T sum(0.0);
     for (int r = 0; r < n; ++r) sum += dt[r][0];
-    residual[0] = (sum / double(n) - start_mean) / kClockGaugeS;
+    residual[0] = (sum / double(n) - mean) / scale;
     return true;
   }
 };
@@ -308,25 +312,32 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
           problem_->AddResidualBlock(new ceres::NormalPrior(at, mt), nullptr, &time_offsets_[r]));
     }
   }
-  // Gauge: with every clock offset free, none with a prior and no reference
-  // report, an offset common to all radars only shifts the trajectories in
-  // time (exactly so for targets at constant velocity): a null direction of
-  // the solve, on which the reduced system's Cholesky factorisation fails
-  // once the damping vanishes. The solve holds the offsets' mean near its
-  // start by a residual (mean - start mean) / kClockGaugeS, which is not
-  // information and is left out of Information(): the report still shows
-  // the common offset as undetermined (or weak) and says why.
-  bool gauge = num_radars >= 2 && options.trajectory.reference.empty();
+  // Gauge: with every clock offset free and no reference report the
+  // common offset is held (the header); with estimate_common_offset and no
+  // prior either, it is an exact null direction for targets at constant
+  // velocity, on which the reduced system's Cholesky factorisation fails
+  // once the damping vanishes: the solve then holds the offsets' mean near
+  // its start by a residual (mean - start mean) / kClockGaugeS, which is
+  // not information and is left out of Information().
+  bool all_free = num_radars >= 1 && options.trajectory.reference.empty();
+  bool all_priors = true;
   for (int r = 0; r < num_radars; ++r) {
     const RadarSensor& s = sensors.radars[data.sensor_index[r]];
-    if (!time_offset_free_[r] || s.time_offset_prior_std_s) gauge = false;
+    all_free &= static_cast<bool>(time_offset_free_[r]);
+    all_priors &= s.time_offset_prior_std_s.has_value();
   }
-  if (gauge) {
+  common_offset_held_ = all_free && !options.trajectory.estimate_common_offset;
+  const bool soft_gauge = all_free && options.trajectory.estimate_common_offset && !all_priors && num_radars >= 2;
+  if (common_offset_held_ || soft_gauge) {
     double mean = 0.0;
-    for (double t : time_offsets_) mean += t / num_radars;
+    for (int r = 0; r < num_radars; ++r) {
+      const RadarSensor& s = sensors.radars[data.sensor_index[r]];
+      mean += (common_offset_held_ && all_priors ? s.time_offset_prior_mean_s : time_offsets_[r]) / num_radars;
+    }
     std::vector<double*> blocks;
     for (double& t : time_offsets_) blocks.push_back(&t);
-    auto* cost = new ceres::DynamicAutoDiffCostFunction<ClockGauge>(new ClockGauge{mean, num_radars});
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<ClockGauge>(
+        new ClockGauge{mean, num_radars, common_offset_held_ ? kHeldClockGaugeS : kClockGaugeS});
     for (int r = 0; r < num_radars; ++r) cost->AddParameterBlock(1);
     cost->SetNumResiduals(1);
     problem_->AddResidualBlock(cost, nullptr, blocks);
@@ -434,6 +445,15 @@ BiasInformation TrajectoryProblem::Information() const {
     }
   }
   info.data = 0.5 * (info.data + info.data.transpose()).eval();
+  if (common_offset_held_) {
+    // No data information along the common shift u of the offsets: the
+    // data seen as a function of the biases and the offsets' differences.
+    Eigen::MatrixXd p = Eigen::MatrixXd::Identity(n, n);
+    for (int i = 0; i < num_radars; ++i)
+      for (int j = 0; j < num_radars; ++j) p(kNumBiases * num_radars + i, kNumBiases * num_radars + j) -= 1.0 / num_radars;
+    info.data = (p.transpose() * info.data * p).eval();
+    info.data = 0.5 * (info.data + info.data.transpose()).eval();
+  }
   for (ceres::ResidualBlockId id : prior_blocks_) {
     EvaluateResidualBlock(*problem_, id, &blocks, &jac);
     const int c = column_of_block_.at(blocks[0]);

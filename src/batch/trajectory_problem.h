@@ -31,6 +31,24 @@
 // With T the simulator's scan interval this is the simulator's own grid and
 // the model is exact.
 //
+// The common clock offset: with no reference report and every radar's Δt
+// free, shifting every Δt by the same δ only moves the targets along their
+// trajectories in time — exactly so for targets at constant velocity.
+// With manoeuvring targets the exact model still "sees" δ, through the
+// phase of the acceleration grid (its information is a product of δ with
+// the targets' unknown acceleration jumps: the Cramér-Rao bound at the
+// true trajectories, 0.39 s on chen2012_async, is not attainable; the
+// profile likelihood's curvature gives ~0.6 s and estimates scatter by the
+// prior's 0.7 s), and through the radars' platform-velocity differences.
+// Neither is information about real targets, so unless
+// TrajectoryOptions::estimate_common_offset the solve holds the offsets'
+// mean at c0 (the mean of their prior means, or of their starts where one
+// has no prior) by a stiff gauge residual (mean - c0) / 1 ms, and
+// Information() takes the data's information off that direction:
+// data := Pᵀ data P, P = I - u wᵀ (u the common shift of every Δt, w the
+// mean of the Δt), so along it the posterior is the prior alone (or
+// undetermined, without priors) and the observability report names it.
+//
 // Information (Information()): the Gauss-Newton information of the biases
 // and clock offsets with every trajectory eliminated by its Schur
 // complement. The motion prior and the reference residuals belong to the
@@ -103,6 +121,8 @@ class TrajectoryProblem {
   // problem Ceres' Schur solver eliminates (BatchOptions::reference_autodiff,
   // or an axis held at w = 0). Both have the same minimum and information.
   bool fast_path() const { return fast_ != nullptr; }
+  // True when the offsets' mean is held (see above).
+  bool common_offset_held() const { return common_offset_held_; }
   const PolishSummary& polish() const { return polish_; }
 
   // Sets the trajectory of targets()[i]: position and velocity at the
@@ -140,6 +160,7 @@ class TrajectoryProblem {
   std::vector<double> trajectory_storage_;  // every target's block, in target order
   std::vector<ceres::ResidualBlockId> prior_blocks_;
   TrajectoryNormalEquations* fast_ = nullptr;  // owned by problem_
+  bool common_offset_held_ = false;
   PolishSummary polish_;
   std::unordered_map<const double*, int> column_of_block_;  // bias / Δt block -> first column
 

@@ -324,6 +324,9 @@ TEST(Trajectory, CovarianceEqualsDenseFisherInformation) {
   const CalibrationData data = PrepareCalibrationData(run.plots, s);
   for (bool with_reference : {false, true}) {
     BatchOptions o = TrajectoryOptionsFor(p);
+    // The exact model's information, the common clock offset included
+    // (held by default without a reference: TrajectoryProblem's header).
+    o.trajectory.estimate_common_offset = true;
     if (with_reference) o.trajectory.reference = ReferencePoints(run.reference, data);
     TrajectoryProblem tp(data, s, o, Truth(p), run.truth.time_offsets_s);
     const ParameterSpace space = ParameterSpace::Free(data.radar_ids, tp.fixed(), tp.time_offset_free());
@@ -432,11 +435,11 @@ const NamedDirection* FindDirection(const std::vector<NamedDirection>& v, const 
 
 // chen2012_adsb (60 scans), observed at the truth without a prior, yaw held
 // (the azimuth offset would trade against it): the reference determines
-// what relative registration cannot see. With the targets at constant
-// velocity the common clock offset is an exact null direction without the
-// reference and the rank rises by one with it; with manoeuvring targets it
-// is weak (only the acceleration grid tells a time shift apart) and
-// disappears from the weak list, as does the common rotation about the
+// what relative registration cannot see. Without the reference the common
+// clock offset is a null direction (exactly so for targets at constant
+// velocity; with manoeuvring targets only the acceleration grid would tell
+// a time shift apart, which TrajectoryProblem does not take as
+// information) and the rank rises by one with it, the common rotation about the
 // baseline (its std falls 3.4-fold; 470-fold with constant-velocity
 // targets); pitch and roll stds fall 20-50 fold (1000-3000 fold). That these stds are the
 // exact model's is CovarianceEqualsDenseFisherInformation's check.
@@ -466,14 +469,12 @@ TEST(Trajectory, ReferenceDeterminesTheCommonDirections) {
     EXPECT_TRUE(with.observability.null_space.empty());
     EXPECT_EQ(FindDirection(with.observability.weak, "common rotation"), nullptr);
     EXPECT_EQ(FindDirection(with.observability.weak, "clock offset common"), nullptr);
-    if (!process) {
-      EXPECT_EQ(without.observability.rank, 13);
-      ASSERT_EQ(without.observability.null_space.size(), 1u);
-      EXPECT_TRUE(HasExplanation(without.observability.null_space, "clock offset common to all radars"));
-    } else {
-      EXPECT_EQ(without.observability.rank, 14);
-      EXPECT_TRUE(HasExplanation(without.observability.weak, "clock offset common to all radars"));
-    }
+    // Without the reference the common clock offset is not separable (with
+    // manoeuvring targets too: the exact model's view of it through the
+    // acceleration grid is not taken as information, TrajectoryProblem).
+    EXPECT_EQ(without.observability.rank, 13);
+    ASSERT_EQ(without.observability.null_space.size(), 1u);
+    EXPECT_TRUE(HasExplanation(without.observability.null_space, "clock offset common to all radars"));
     if (const NamedDirection* rot = FindDirection(without.observability.weak, "common rotation")) {
       const auto a = DirectionStd(without, *rot), b = DirectionStd(with, *rot);
       ASSERT_TRUE(a && b);
