@@ -33,6 +33,11 @@ DEFINE_string(reference, "",
 DEFINE_string(fusion_center, "",
               "trajectory: lat_deg,lon_deg,height_m of the ENU frame the targets' motion noise is "
               "stated in (SPEC §5.2). Default: the first radar's position at its first plot.");
+DEFINE_bool(estimate_common_clock_offset, false,
+            "trajectory: without --reference and with every radar's time_offset_s free, estimate "
+            "the offset common to all radars from the data anyway (default: held at the mean of "
+            "the prior means, no data information on it: it is not separable from the targets' "
+            "unknown motion, and what the model sees of it comes from its acceleration grid).");
 DEFINE_string(truth, "", "calibrate: truth.json of a simulated run, to print truth and error in σ.");
 DEFINE_string(at, "", "observe: evaluate at the biases of this truth.json instead of the prior mean.");
 DEFINE_string(rectified, "", "calibrate: write the plots rectified by the estimates to this CSV.");
@@ -189,6 +194,7 @@ CalibrateOptions FromFlags(bool observe) {
   o.batch.loss_scale = FLAGS_loss_scale;
   o.batch.abcm_max_elevation_deg = FLAGS_abcm_max_elevation_deg;
   o.batch.trajectory.interval_s = FLAGS_trajectory_interval_s;
+  o.batch.trajectory.estimate_common_offset = FLAGS_estimate_common_clock_offset;
   if (!FLAGS_fusion_center.empty()) {
     Geodetic g;
     char extra = 0;
@@ -200,8 +206,10 @@ CalibrateOptions FromFlags(bool observe) {
     o.batch.trajectory.frame_origin = g;
   }
   const bool trajectory = o.batch.formulation == Formulation::kTrajectory;
-  if (!trajectory && (FLAGS_trajectory_interval_s != 0.0 || !FLAGS_fusion_center.empty()))
-    throw UsageError("--trajectory_interval_s and --fusion_center need --formulation trajectory");
+  if (!trajectory &&
+      (FLAGS_trajectory_interval_s != 0.0 || !FLAGS_fusion_center.empty() || FLAGS_estimate_common_clock_offset))
+    throw UsageError(
+        "--trajectory_interval_s, --fusion_center and --estimate_common_clock_offset need --formulation trajectory");
   return o;
 }
 

@@ -47,4 +47,6 @@ run "phases_1000000_ref${ref}" calibrate_benchmark --benchmark_filter="BM_Phases
 run residual residual_benchmark --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true
 run filter filter_benchmark --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true
 run montecarlo montecarlo_benchmark --benchmark_filter='runs:100/' --benchmark_repetitions="$reps"
+run trajectory trajectory_benchmark --benchmark_filter='BM_Trajectory/' --benchmark_repetitions="$reps"
+run trajectory_montecarlo trajectory_benchmark --benchmark_filter='BM_TrajectoryMonteCarlo'
 echo "done $(date -u +%FT%TZ)" | tee -a "$log"
