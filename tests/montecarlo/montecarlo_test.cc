@@ -232,6 +232,44 @@ TEST(MonteCarloSection6, EstimatorsThatCannotRunAreRefused) {
   EXPECT_THROW(o.Check(), UsageError);
 }
 
+// The issue-8 criterion on both SPEC §6 problems, shortened to 30 scans:
+// over 100 runs with the truth drawn from the prior (the case where the
+// bound is strict), every quantity's RMSE within 20% of the bound of the
+// same model, and the NEES within 35% of 1. A ratio over n runs has a
+// sampling std of ~1/sqrt(2n) = 7%, so 20% is ~3 of them (and the runs are
+// seeded: the outcome is fixed; measured 0.85-1.19 and NEES 0.76-1.33
+// here, the full problems over 500 runs in README). With the common clock
+// offset estimated instead of held, chen2012_async's single offsets were
+// at 1.3-1.8 (TrajectoryProblem's header).
+TEST(MonteCarloSection6, RmseWithinTwentyPercentOfTheBound) {
+  for (const char* name : {"chen2012_async.json", "chen2012_adsb.json"}) {
+    Problem p = ReadProblem(std::string(RADREG_SOURCE_DIR) + "/problems/" + name);
+    p.scans = 30;
+    MonteCarloOptions mo;
+    mo.truth_from_prior = true;
+    std::map<std::string, double> e2, crb2, nees;
+    const int runs = 100;
+    for (int run = 0; run < runs; ++run) {
+      const std::vector<RunRow> rows = MonteCarloRun(p, run, mo);
+      const auto est = RowsOf(rows, "batch-ml-trajectory"), crb = RowsOf(rows, "crb");
+      for (const auto& [q, v] : est) {
+        ASSERT_TRUE(crb.count(q)) << q;
+        ASSERT_GT(v.second, 0.0) << q;
+        e2[q] += v.first * v.first / runs;
+        crb2[q] += crb.at(q).second * crb.at(q).second / runs;
+        nees[q] += (v.first / v.second) * (v.first / v.second) / runs;
+      }
+    }
+    ASSERT_EQ(e2.size(), 13u) << name;
+    for (const auto& [q, v] : e2) {
+      const double ratio = std::sqrt(v / crb2[q]);
+      std::printf("%s %-30s RMSE/CRB %.3f NEES %.3f\n", name, q.c_str(), ratio, nees[q]);
+      EXPECT_NEAR(ratio, 1.0, 0.2) << name << " " << q;
+      EXPECT_NEAR(nees[q], 1.0, 0.35) << name << " " << q;
+    }
+  }
+}
+
 // The bound is evaluated at the true trajectories: SetTrueTrajectories puts
 // every target, at every plot's true time, where the simulator had it.
 TEST(MonteCarloSection6, TrueTrajectoriesAreTheSimulatedOnes) {
