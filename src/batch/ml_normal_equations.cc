@@ -18,8 +18,6 @@ namespace {
 // Groups per chunk of the parallel accumulation (fixed: the rounding does
 // not depend on the number of threads).
 constexpr long kGroupsPerChunk = 2048;
-// Step halvings before the inner Gauss-Newton gives up on a direction.
-constexpr int kMaxHalvings = 30;
 
 // One plot of a group at a target position: whitened residual e, ∂e/∂t
 // and (optionally) ∂e/∂β of its radar's slot.
@@ -177,33 +175,19 @@ NormalEquations MlNormalEquations::AccumulateModel(double const* const* bias, bo
       // At the very same biases the last solution is final: the same bits
       // as the evaluation that found it.
       const int iterations = at_anchors || same_point ? 0 : kMaxTargetIterations;
-      for (int it = 0; it < iterations; ++it) {
-        Eigen::Vector3d step = -(a_inv * b);
-        // Stop when the next step would lower the cost by less than
-        // kTargetDecrement (Gauss-Newton's prediction, -bᵀstep).
-        const double predicted = -b.dot(step);
-        if (!(predicted > kTargetDecrement)) break;
-        // A step predicted to lower the cost by less than its rounding can
-        // not be checked against the cost: taken as Gauss-Newton gives it
-        // (it is then ~1e-6 of the target's std, where the model is exact
-        // to far below that), instead of halvings decided by rounding.
-        const bool unchecked = predicted < kTargetUncheckedDecrement * std::max(1.0, cost);
-        bool moved = false;
-        for (int h = 0; h < kMaxHalvings; ++h, step *= 0.5) {
-          const Eigen::Vector3d t1 = t + step;
-          const double c1 = evaluate(t1, trial.data());
-          if (unchecked || c1 <= cost) {
-            t = t1;
-            cost = c1;
+      InnerGaussNewton(
+          iterations, &t, &cost,
+          [&](double* predicted) {
+            const Eigen::Vector3d step = -(a_inv * b);
+            *predicted = -b.dot(step);
+            return step;
+          },
+          [&](const Eigen::Vector3d& t1) { return evaluate(t1, trial.data()); },
+          [&]() {
             std::swap(terms, trial);
-            moved = true;
-            break;
-          }
-        }
-        if (!moved) break;
-        TargetNormalEquations(terms.data(), n, &a, &b);
-        a_inv = InverseOrPseudoInverse(a);
-      }
+            TargetNormalEquations(terms.data(), n, &a, &b);
+            a_inv = InverseOrPseudoInverse(a);
+          });
       if (!at_anchors) targets_[g] = t;
       // The group's cost at its optimal target, to second order from the
       // last iterate: s - bᵀ H_xx⁻¹ b, the constant of the reduced model.
@@ -240,17 +224,8 @@ NormalEquations MlNormalEquations::Accumulate(double const* const* slot_biases, 
 }
 
 bool MlNormalEquations::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
-  const int slots = static_cast<int>(slot_radars_.size());
-  bool want_jacobians = false;
-  if (jacobians != nullptr)
-    for (int s = 0; s < slots; ++s) want_jacobians |= jacobians[s] != nullptr;
-  const NormalEquations ne = Accumulate(parameters, want_jacobians);
-  if (!std::isfinite(ne.squared_norm)) return false;
-  if (!want_jacobians) {
-    CostOnlyResidual(ne.squared_norm, slots, residuals);
-    return true;
-  }
-  return CompressedResidual(ne, slots, residuals, jacobians);
+  return EvaluateFromNormalEquations(parameter_block_sizes(), residuals, jacobians,
+                                     [&](bool with_jacobians) { return Accumulate(parameters, with_jacobians); });
 }
 
 }  // namespace radreg

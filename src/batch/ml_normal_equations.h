@@ -48,25 +48,17 @@
 #include <Eigen/Core>
 
 #include "batch/batch_problem.h"
+#include "batch/inner_gauss_newton.h"
 #include "batch/normal_equations.h"
 #include "batch/plot_geometry.h"
 
 namespace radreg {
 
-// Inner Gauss-Newton stop: when the next step would lower the group's
-// cost (χ², whitened) by less than this. The group's cost, gradient and
-// information are then taken from the reduced quadratic model at the last
-// iterate (cost |e|² - bᵀH_xx⁻¹b, gradient J_bᵀe - H_bx H_xx⁻¹ b with
-// b = J_xᵀe), exact to second order in that untaken step. 1e-14 (a
-// remaining step of ~1e-7 of the target's std) because the reduced
-// gradient must be exact to the level the final polish (batch/problem_blocks.h)
-// locates the minimum at: with 1e-10 the fast and reference paths'
-// solutions were 5e-7 sigma apart. Steps predicted to gain less than
-// kTargetUncheckedDecrement of the group's cost are below the cost's
-// rounding and are taken unchecked (see the .cc).
-inline constexpr double kTargetDecrement = 1e-14;
-inline constexpr double kTargetUncheckedDecrement = 1e-12;  // relative to the group's cost
-inline constexpr int kMaxTargetIterations = 50;
+// The inner solve of each group's target (batch/inner_gauss_newton.h).
+// The group's cost, gradient and information are then taken from the
+// reduced quadratic model at the last iterate (cost |e|² - bᵀH_xx⁻¹b,
+// gradient J_bᵀe - H_bx H_xx⁻¹ b with b = J_xᵀe), exact to second order in
+// the untaken step.
 
 class MlNormalEquations final : public ceres::CostFunction {
  public:

@@ -33,6 +33,7 @@
 #define RADREG_BATCH_NORMAL_EQUATIONS_H_
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -89,6 +90,28 @@ bool CompressedResidual(const NormalEquations& ne, const std::vector<int>& block
 void CostOnlyResidual(double squared_norm, int slots, double* residuals);
 // ρ = (0, ..., 0, sqrt(s)) of n + 1 entries.
 void CostOnlyResidualOfSize(double squared_norm, int n, double* residuals);
+
+// An aggregated cost function's Evaluate: accumulate(with_jacobians) gives
+// the normal equations (H and g only when asked), written as ρ and ∂ρ, or
+// as the cost-only residual when Ceres wants no Jacobian. False if the
+// cost is not finite or the decomposition fails.
+template <class Accumulate>
+bool EvaluateFromNormalEquations(const std::vector<int32_t>& block_sizes, double* residuals, double** jacobians,
+                                 Accumulate&& accumulate) {
+  bool with_jacobians = false;
+  int n = 0;
+  for (size_t b = 0; b < block_sizes.size(); ++b) {
+    n += block_sizes[b];
+    if (jacobians != nullptr) with_jacobians |= jacobians[b] != nullptr;
+  }
+  const NormalEquations ne = accumulate(with_jacobians);
+  if (!std::isfinite(ne.squared_norm)) return false;
+  if (!with_jacobians) {
+    CostOnlyResidualOfSize(ne.squared_norm, n, residuals);
+    return true;
+  }
+  return CompressedResidual(ne, std::vector<int>(block_sizes.begin(), block_sizes.end()), residuals, jacobians);
+}
 
 }  // namespace radreg
 

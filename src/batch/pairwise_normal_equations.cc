@@ -246,16 +246,8 @@ NormalEquations PairwiseNormalEquations::Accumulate(double const* const* slot_bi
 
 bool PairwiseNormalEquations::Evaluate(double const* const* parameters, double* residuals,
                                        double** jacobians) const {
-  const int slots = static_cast<int>(slot_radars_.size());
-  bool want_jacobians = false;
-  if (jacobians != nullptr)
-    for (int s = 0; s < slots; ++s) want_jacobians |= jacobians[s] != nullptr;
-  const NormalEquations ne = Accumulate(parameters, want_jacobians);
-  if (!want_jacobians) {
-    CostOnlyResidual(ne.squared_norm, slots, residuals);
-    return true;
-  }
-  return CompressedResidual(ne, slots, residuals, jacobians);
+  return EvaluateFromNormalEquations(parameter_block_sizes(), residuals, jacobians,
+                                     [&](bool with_jacobians) { return Accumulate(parameters, with_jacobians); });
 }
 
 }  // namespace radreg

@@ -8,7 +8,7 @@
 #include <glog/logging.h>
 
 #include "batch/band_cholesky.h"
-#include "batch/ml_normal_equations.h"
+#include "batch/inner_gauss_newton.h"
 #include "batch/parallel_for.h"
 #include "residuals/plot_models.h"
 
@@ -17,8 +17,6 @@ namespace {
 
 // Half-width of a target's band: coefficients k .. k+2 interact, 3 axes each.
 constexpr int kBandwidth = 8;
-// Step halvings before the inner Gauss-Newton gives up on a direction.
-constexpr int kMaxHalvings = 30;
 
 // A x = y for a target's Gauss-Newton matrix: the band factor, or (a
 // target whose trajectory the data do not determine: rank-deficient A)
@@ -250,30 +248,20 @@ NormalEquations TrajectoryNormalEquations::Accumulate(double const* const* slot_
     Eigen::VectorXd c = solve && !same_point ? t.start : kept_[i];
     double cost = EvaluateTarget(t, c, slot_parameters, jacobians, &terms);
     normal_equations(c, terms);
-    Eigen::VectorXd step(m);
     const int iterations = solve && !same_point ? kMaxTargetIterations : 0;
-    for (int it = 0; it < iterations; ++it) {
-      step = -grad;
-      solver.Solve(step.data());
-      const double predicted = -grad.dot(step);
-      if (!(predicted > kTargetDecrement)) break;
-      const bool unchecked = predicted < kTargetUncheckedDecrement * std::max(1.0, cost);
-      bool moved = false;
-      for (int h = 0; h < kMaxHalvings; ++h, step *= 0.5) {
-        const Eigen::VectorXd c1 = c + step;
-        const double cost1 = EvaluateTarget(t, c1, slot_parameters, jacobians, &trial);
-        if (unchecked || cost1 <= cost) {
-          c = c1;
-          cost = cost1;
+    out.iterations = InnerGaussNewton(
+        iterations, &c, &cost,
+        [&](double* predicted) {
+          Eigen::VectorXd step = -grad;
+          solver.Solve(step.data());
+          *predicted = -grad.dot(step);
+          return step;
+        },
+        [&](const Eigen::VectorXd& c1) { return EvaluateTarget(t, c1, slot_parameters, jacobians, &trial); },
+        [&]() {
           std::swap(terms, trial);
-          moved = true;
-          break;
-        }
-      }
-      if (!moved) break;
-      ++out.iterations;
-      normal_equations(c, terms);
-    }
+          normal_equations(c, terms);
+        });
     if (solve) kept_[i] = c;
     // The target's cost at its optimal trajectory to second order from the
     // last iterate, and the Schur complement of the trajectory.
@@ -325,18 +313,8 @@ NormalEquations TrajectoryNormalEquations::Accumulate(double const* const* slot_
 
 bool TrajectoryNormalEquations::Evaluate(double const* const* parameters, double* residuals,
                                          double** jacobians) const {
-  const int slots = static_cast<int>(slot_radars_.size());
-  bool want_jacobians = false;
-  if (jacobians != nullptr)
-    for (int b = 0; b < 2 * slots; ++b) want_jacobians |= jacobians[b] != nullptr;
-  const NormalEquations ne = Accumulate(parameters, want_jacobians, true);
-  if (!std::isfinite(ne.squared_norm)) return false;
-  if (!want_jacobians) {
-    CostOnlyResidualOfSize(ne.squared_norm, kSlotSize * slots, residuals);
-    return true;
-  }
-  return CompressedResidual(ne, std::vector<int>(parameter_block_sizes().begin(), parameter_block_sizes().end()),
-                            residuals, jacobians);
+  return EvaluateFromNormalEquations(parameter_block_sizes(), residuals, jacobians,
+                                     [&](bool with_jacobians) { return Accumulate(parameters, with_jacobians, true); });
 }
 
 }  // namespace radreg

@@ -13,11 +13,14 @@
 #define RADREG_TOOLS_BENCH_BENCH_SUPPORT_H_
 
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <random>
+#include <sstream>
 #include <string>
 #include <utility>
 
@@ -26,6 +29,8 @@
 
 #include "batch/plot_geometry.h"
 #include "data/problem.h"
+#include "io/sensors_io.h"
+#include "montecarlo/montecarlo.h"
 #include "model/angles.h"
 #include "sim/simulator.h"
 
@@ -117,6 +122,29 @@ inline double PeakRssMb() {
 
 // The main() of every benchmark program: glog to WARNING and above (the
 // calibrator's INFO lines would drown the table), then Google Benchmark.
+// The body of a Monte Carlo benchmark: `radreg montecarlo` on the problem
+// file (its default estimators), `runs` runs on `threads` threads, written
+// and summarised in a temporary directory, once per benchmark iteration.
+inline void MonteCarloStudies(benchmark::State& state, const std::string& problem_path, int runs, int threads) {
+  const Problem p = ReadProblem(problem_path);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("radreg_mc_bench_" + std::to_string(getpid()));
+  int k = 0;
+  for (auto _ : state) {
+    MonteCarloOptions o;
+    o.problem_path = problem_path;
+    o.runs = runs;
+    o.threads = threads;
+    o.out_dir = (dir / std::to_string(k++)).string();
+    o.progress = false;
+    std::ostringstream log;
+    ComputeMonteCarloRuns(p, o, log);
+    SummarizeMonteCarlo({o.out_dir}, o.out_dir);
+  }
+  std::filesystem::remove_all(dir);
+  state.counters["peak_rss_MB"] = PeakRssMb();
+}
+
 inline int BenchmarkMain(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
   FLAGS_minloglevel = 1;

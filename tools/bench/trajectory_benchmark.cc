@@ -12,20 +12,14 @@
 //     problem (batch-ml-trajectory and its bound), 2 threads, wall time.
 //
 // Counters: plots, lm_iterations, converged, peak_rss_MB.
-#include <chrono>
-#include <filesystem>
-#include <sstream>
 #include <string>
 
 #include <benchmark/benchmark.h>
-#include <glog/logging.h>
-#include <unistd.h>
 
 #include "batch/calibrate.h"
 #include "bench_support.h"
 #include "cli/calibrate.h"
 #include "io/sensors_io.h"
-#include "montecarlo/montecarlo.h"
 #include "sim/simulator.h"
 
 namespace radreg::bench {
@@ -62,24 +56,7 @@ void BM_Trajectory(benchmark::State& state) {
 }
 
 void BM_TrajectoryMonteCarlo(benchmark::State& state) {
-  const std::string path = ProblemPath(state.range(0));
-  const Problem p = ReadProblem(path);
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("radreg_traj_mc_bench_" + std::to_string(getpid()));
-  int k = 0;
-  for (auto _ : state) {
-    MonteCarloOptions o;
-    o.problem_path = path;
-    o.runs = static_cast<int>(state.range(1));
-    o.threads = 2;
-    o.out_dir = (dir / std::to_string(k++)).string();
-    o.progress = false;
-    std::ostringstream log;
-    ComputeMonteCarloRuns(p, o, log);
-    SummarizeMonteCarlo({o.out_dir}, o.out_dir);
-  }
-  std::filesystem::remove_all(dir);
-  state.counters["peak_rss_MB"] = PeakRssMb();
+  MonteCarloStudies(state, ProblemPath(state.range(0)), static_cast<int>(state.range(1)), 2);
 }
 
 BENCHMARK(BM_Trajectory)
