@@ -29,15 +29,6 @@ class BandMatrix {
   double& operator()(int i, int j) { return a_[static_cast<size_t>(j) * (p_ + 1) + (i - j)]; }
   double operator()(int i, int j) const { return a_[static_cast<size_t>(j) * (p_ + 1) + (i - j)]; }
 
-  // Adds the 3 x 3 block m at block row bi >= block column bj (rows 3 bi ..,
-  // columns 3 bj ..); for bi = bj only its lower triangle is read (m is
-  // then a symmetric block).
-  template <class M>
-  void AddBlock3(int bi, int bj, const M& m) {
-    for (int c = 0; c < 3; ++c)
-      for (int r = bi == bj ? c : 0; r < 3; ++r) (*this)(3 * bi + r, 3 * bj + c) += m(r, c);
-  }
-
   Eigen::MatrixXd Dense() const {
     Eigen::MatrixXd d = Eigen::MatrixXd::Zero(n_, n_);
     for (int j = 0; j < n_; ++j)

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <ceres/autodiff_cost_function.h>
+#include <Eigen/Cholesky>
 #include <Eigen/QR>
 #include <glog/logging.h>
 
@@ -15,32 +16,54 @@
 namespace radreg {
 namespace {
 
-// Half-width of a target's band: coefficients k .. k+2 interact, 3 axes each.
-constexpr int kBandwidth = 8;
-
-// A x = y for a target's Gauss-Newton matrix: the band factor, or (a
-// target whose trajectory the data do not determine: rank-deficient A)
-// the minimum-norm least-squares solution.
+// A x = y for a target's Gauss-Newton matrix A = [B C; Cᵀ D]: B the band
+// of its spline coefficients (free axes), D the border of its held axes'
+// straight lines, C their coupling. Block elimination with B's band
+// factor and the Schur complement S = D - CᵀB⁻¹C (2 per held axis); or,
+// when that fails (a target whose trajectory the data do not determine:
+// rank-deficient A), the minimum-norm least-squares solution.
 class TargetSolver {
  public:
-  void Factor(const BandMatrix& a) {
+  void Factor(const BandMatrix& a, const Eigen::MatrixXd& c, const Eigen::MatrixXd& d) {
     band_ = a;
-    banded_ = band_.Factorize();
-    if (!banded_) cod_.compute(a.Dense());
+    c_ = c;
+    ok_ = band_.Factorize();
+    if (ok_ && d.rows() > 0) {
+      y_ = c;
+      band_.SolveColumns(&y_);
+      s_.compute(d - c.transpose() * y_);
+      ok_ = s_.info() == Eigen::Success && s_.vectorD().minCoeff() > 0.0;
+    }
+    if (!ok_) {
+      const int nb = a.size(), m = static_cast<int>(d.rows());
+      Eigen::MatrixXd full(nb + m, nb + m);
+      full.topLeftCorner(nb, nb) = a.Dense();
+      full.topRightCorner(nb, m) = c;
+      full.bottomLeftCorner(m, nb) = c.transpose();
+      full.bottomRightCorner(m, m) = d;
+      cod_.compute(full);
+    }
   }
   void Solve(double* x) const {
-    if (banded_) {
-      band_.Solve(x);
+    const int nb = band_.size(), m = static_cast<int>(c_.cols());
+    if (!ok_) {
+      const Eigen::Map<Eigen::VectorXd> v(x, nb + m);
+      const Eigen::VectorXd s = cod_.solve(Eigen::VectorXd(v));
+      std::copy(s.data(), s.data() + s.size(), x);
       return;
     }
-    const Eigen::Map<Eigen::VectorXd> v(x, band_.size());
-    const Eigen::VectorXd s = cod_.solve(Eigen::VectorXd(v));
-    std::copy(s.data(), s.data() + s.size(), x);
+    band_.Solve(x);
+    if (m == 0) return;
+    Eigen::Map<Eigen::VectorXd> xb(x, nb), xc(x + nb, m);
+    xc = s_.solve(Eigen::VectorXd(xc - c_.transpose() * xb));
+    xb -= y_ * xc;
   }
 
  private:
   BandMatrix band_;
-  bool banded_ = false;
+  Eigen::MatrixXd c_, y_;
+  Eigen::LDLT<Eigen::MatrixXd> s_;
+  bool ok_ = false;
   Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod_;
 };
 
@@ -59,6 +82,7 @@ struct TrajectoryNormalEquations::Terms {
     Eigen::Matrix3d jp;                               // ∂e/∂p
     Eigen::Matrix<double, 3, kSlotSize> jb;           // ∂e/∂(β, Δt), p a function of Δt
     double b[3];                                      // spline weights of c_k .. c_{k+2}
+    double g = 0.0;                                   // a held axis' line weight (Target)
     int k = 0;
     int slot = 0;
   };
@@ -83,17 +107,19 @@ void TrajectoryNormalEquations::AddTarget(const std::vector<int>& plots, const E
                                           const Eigen::Vector3d& sigma,
                                           const std::vector<const ReferencePoint*>& references,
                                           const double* start_block) {
-  CHECK((sigma.array() > 0.0).all()) << "the trajectory fast path needs motion noise on every axis";
   Target t;
   t.plots = plots;
   t.anchor_enu = anchor_enu;
   t.sigma = sigma;
+  for (int a = 0; a < 3; ++a) (sigma[a] > 0.0 ? t.free_axes : t.held_axes).push_back(a);
+  t.band_size = static_cast<int>(t.free_axes.size()) * grid_.coefficients();
+  t.size = t.band_size + 2 * static_cast<int>(t.held_axes.size());
   for (const ReferencePoint* ref : references) {
     t.references.push_back(ReferenceMapOf(*ref, frame_, anchor_enu));
     t.reference_times.push_back(ref->time_s);
   }
-  t.start.resize(3 * grid_.coefficients());
-  grid_.SplineFromBlock(start_block, t.start.data());
+  t.start.resize(t.size);
+  FromBlock(t, start_block, &t.start);
   for (int i : plots) {
     const PlotGeometry& g = data_.plots[i];
     CHECK_EQ(plot_cost_of_[i], -1) << "plot " << i << " in two targets";
@@ -131,11 +157,60 @@ void TrajectoryNormalEquations::Finish() {
   *mutable_parameter_block_sizes() = sizes;
 }
 
-void TrajectoryNormalEquations::GetBlock(int i, double* block) const { grid_.BlockFromSpline(kept_[i].data(), block); }
+void TrajectoryNormalEquations::FromBlock(const Target& t, const double* block, Eigen::VectorXd* x) const {
+  std::vector<double> c(3 * grid_.coefficients());
+  grid_.SplineFromBlock(block, c.data());
+  const int nf = static_cast<int>(t.free_axes.size());
+  for (int i = 0; i < grid_.coefficients(); ++i)
+    for (int q = 0; q < nf; ++q) (*x)[nf * i + q] = c[3 * i + t.free_axes[q]];
+  // A held axis (w = 0) is the line c_i = α + β i: α = c_0, β = c_1 - c_0.
+  for (size_t h = 0; h < t.held_axes.size(); ++h) {
+    const int a = t.held_axes[h];
+    (*x)[t.band_size + 2 * h] = c[a];
+    (*x)[t.band_size + 2 * h + 1] = c[3 + a] - c[a];
+  }
+}
+
+void TrajectoryNormalEquations::GetBlock(int i, double* block) const {
+  const Target& t = targets_[i];
+  const Eigen::VectorXd& x = kept_[i];
+  std::vector<double> c(3 * grid_.coefficients());
+  const int nf = static_cast<int>(t.free_axes.size());
+  for (int k = 0; k < grid_.coefficients(); ++k) {
+    for (int q = 0; q < nf; ++q) c[3 * k + t.free_axes[q]] = x[nf * k + q];
+    for (size_t h = 0; h < t.held_axes.size(); ++h)
+      c[3 * k + t.held_axes[h]] = x[t.band_size + 2 * h] + k * x[t.band_size + 2 * h + 1];
+  }
+  grid_.BlockFromSpline(c.data(), block);
+  for (int a : t.held_axes)
+    for (int k = 0; k < grid_.intervals(); ++k) block[WhiteAccelerationGrid::AccelerationIndex(k) + a] = 0.0;
+}
 
 void TrajectoryNormalEquations::SetBlock(int i, const double* block) {
-  grid_.SplineFromBlock(block, kept_[i].data());
+  FromBlock(targets_[i], block, &kept_[i]);
   evaluated_ = false;
+}
+
+Eigen::Vector3d TrajectoryNormalEquations::PositionAt(const Target& t, const Eigen::VectorXd& x, int k,
+                                                     const double* b, double g, const double* db,
+                                                     Eigen::Vector3d* velocity) const {
+  const int nf = static_cast<int>(t.free_axes.size());
+  Eigen::Vector3d p, v;
+  for (int q = 0; q < nf; ++q) {
+    const int a = t.free_axes[q];
+    p[a] = v[a] = 0.0;
+    for (int j = 0; j < 3; ++j) {
+      p[a] += b[j] * x[nf * (k + j) + q];
+      if (db) v[a] += db[j] * x[nf * (k + j) + q];
+    }
+  }
+  for (size_t h = 0; h < t.held_axes.size(); ++h) {
+    const int a = t.held_axes[h];
+    p[a] = x[t.band_size + 2 * h] + g * x[t.band_size + 2 * h + 1];
+    v[a] = x[t.band_size + 2 * h + 1] / grid_.interval_s();
+  }
+  if (velocity) *velocity = v;
+  return p;
 }
 
 double TrajectoryNormalEquations::EvaluateTarget(const Target& t, const Eigen::VectorXd& c,
@@ -151,11 +226,9 @@ double TrajectoryNormalEquations::EvaluateTarget(const Target& t, const Eigen::V
     const double* dt = slot_parameters[2 * p.slot + 1];
     double db[3];
     p.k = grid_.SplineBasis(g.time_s - dt[0], p.b, db);
-    Eigen::Vector3d position = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero();
-    for (int j = 0; j < 3; ++j) {
-      position += p.b[j] * c.segment<3>(3 * (p.k + j));
-      velocity += db[j] * c.segment<3>(3 * (p.k + j));
-    }
+    p.g = p.k + p.b[1] + 2.0 * p.b[2];  // k + ½ + u: the line through the coefficients
+    Eigen::Vector3d velocity;
+    Eigen::Vector3d position = PositionAt(t, c, p.k, p.b, p.g, db, &velocity);
     const double* params[3] = {bias, dt, position.data()};
     Eigen::Matrix<double, 3, kNumBiases, Eigen::RowMajor> jb;
     Eigen::Vector3d jt;
@@ -169,18 +242,20 @@ double TrajectoryNormalEquations::EvaluateTarget(const Target& t, const Eigen::V
     }
     cost += p.e.squaredNorm();
   }
-  // The motion prior, (c_k - 2 c_{k+1} + c_{k+2}) / (T² σ) per axis.
+  // The motion prior, (c_k - 2 c_{k+1} + c_{k+2}) / (T² σ) per free axis.
   const double T2 = grid_.interval_s() * grid_.interval_s();
+  const int nf = static_cast<int>(t.free_axes.size());
   for (int k = 0; k < grid_.intervals(); ++k) {
-    const Eigen::Vector3d w = (c.segment<3>(3 * k) - 2.0 * c.segment<3>(3 * k + 3) + c.segment<3>(3 * k + 6)) / T2;
-    cost += w.cwiseQuotient(t.sigma).squaredNorm();
+    for (int q = 0; q < nf; ++q) {
+      const double w = (c[nf * k + q] - 2.0 * c[nf * (k + 1) + q] + c[nf * (k + 2) + q]) / T2;
+      cost += (w / t.sigma[t.free_axes[q]]) * (w / t.sigma[t.free_axes[q]]);
+    }
   }
   out->references.resize(t.references.size());
   for (size_t r = 0; r < t.references.size(); ++r) {
     double b[3];
     const int k = grid_.SplineBasis(t.reference_times[r], b, nullptr);
-    Eigen::Vector3d p = Eigen::Vector3d::Zero();
-    for (int j = 0; j < 3; ++j) p += b[j] * c.segment<3>(3 * (k + j));
+    const Eigen::Vector3d p = PositionAt(t, c, k, b, k + b[1] + 2.0 * b[2], nullptr, nullptr);
     out->references[r] = t.references[r].map * p + t.references[r].offset;
     cost += out->references[r].squaredNorm();
   }
@@ -204,45 +279,64 @@ NormalEquations TrajectoryNormalEquations::Accumulate(double const* const* slot_
   ParallelForChunks(num_targets, threads_, [&](int i) {
     const Target& t = targets_[i];
     PartialSums& out = partial[i];
-    const int m = 3 * grid_.coefficients();
+    const int nf = static_cast<int>(t.free_axes.size());
+    const int nh = static_cast<int>(t.held_axes.size());
+    const int nb = t.band_size, m = t.size;
     Terms terms, trial;
-    // A and b = J_cᵀe at coefficients c with these terms.
-    BandMatrix a(m, kBandwidth);
+    // A = [B C; Cᵀ D] and b = J_cᵀe at coefficients c with these terms.
+    BandMatrix a(nb, std::max(0, 3 * nf - 1));
+    Eigen::MatrixXd border_c(nb, 2 * nh), border_d(2 * nh, 2 * nh);
     Eigen::VectorXd grad(m);
     TargetSolver solver;
-    const Eigen::Matrix3d prior_weight = t.sigma.cwiseInverse().cwiseAbs2().asDiagonal();
     const double d[3] = {1.0, -2.0, 1.0};
-    auto normal_equations = [&](const Eigen::VectorXd& c, const Terms& e) {
-      a.SetZero();
-      grad.setZero();
-      for (const Terms::Plot& p : e.plots) {
-        const Eigen::Matrix3d jtj = p.jp.transpose() * p.jp;
-        const Eigen::Vector3d jte = p.jp.transpose() * p.e;
-        for (int j1 = 0; j1 < 3; ++j1) {
-          grad.segment<3>(3 * (p.k + j1)) += p.b[j1] * jte;
-          for (int j2 = 0; j2 <= j1; ++j2) a.AddBlock3(p.k + j1, p.k + j2, (p.b[j1] * p.b[j2]) * jtj);
+    // A whitened 3-vector r with ∂r/∂p = G at spline interval k (weights b,
+    // held-axis line weight g): its share of A and b.
+    auto add_term = [&](const Eigen::Matrix3d& G, const Eigen::Vector3d& r, int k, const double* b, double g) {
+      const Eigen::Matrix3d gtg = G.transpose() * G;
+      const Eigen::Vector3d gtr = G.transpose() * r;
+      for (int j1 = 0; j1 < 3; ++j1) {
+        for (int q = 0; q < nf; ++q) grad[nf * (k + j1) + q] += b[j1] * gtr[t.free_axes[q]];
+        for (int j2 = 0; j2 <= j1; ++j2) {
+          const Eigen::Matrix3d blk = (b[j1] * b[j2]) * gtg;
+          for (int cq = 0; cq < nf; ++cq)
+            for (int rq = j1 == j2 ? cq : 0; rq < nf; ++rq)
+              a(nf * (k + j1) + rq, nf * (k + j2) + cq) += blk(t.free_axes[rq], t.free_axes[cq]);
         }
       }
+      const double w[2] = {1.0, g};
+      for (int h = 0; h < nh; ++h) {
+        const int ah = t.held_axes[h];
+        for (int s1 = 0; s1 < 2; ++s1) {
+          grad[nb + 2 * h + s1] += w[s1] * gtr[ah];
+          for (int j = 0; j < 3; ++j)
+            for (int q = 0; q < nf; ++q) border_c(nf * (k + j) + q, 2 * h + s1) += b[j] * w[s1] * gtg(t.free_axes[q], ah);
+          for (int h2 = 0; h2 < nh; ++h2)
+            for (int s2 = 0; s2 < 2; ++s2) border_d(2 * h + s1, 2 * h2 + s2) += w[s1] * w[s2] * gtg(ah, t.held_axes[h2]);
+        }
+      }
+    };
+    auto normal_equations = [&](const Eigen::VectorXd& c, const Terms& e) {
+      a.SetZero();
+      border_c.setZero();
+      border_d.setZero();
+      grad.setZero();
+      for (const Terms::Plot& p : e.plots) add_term(p.jp, p.e, p.k, p.b, p.g);
       for (int k = 0; k < grid_.intervals(); ++k) {
-        const Eigen::Vector3d w = (c.segment<3>(3 * k) - 2.0 * c.segment<3>(3 * k + 3) + c.segment<3>(3 * k + 6)) / T2;
-        const Eigen::Vector3d r = prior_weight * w;  // ∂|w/σ|²/∂w / 2
-        for (int j1 = 0; j1 < 3; ++j1) {
-          grad.segment<3>(3 * (k + j1)) += (d[j1] / T2) * r;
-          for (int j2 = 0; j2 <= j1; ++j2) a.AddBlock3(k + j1, k + j2, (d[j1] * d[j2] / (T2 * T2)) * prior_weight);
+        for (int q = 0; q < nf; ++q) {
+          const double wq = 1.0 / (t.sigma[t.free_axes[q]] * t.sigma[t.free_axes[q]]);
+          const double r = wq * (c[nf * k + q] - 2.0 * c[nf * (k + 1) + q] + c[nf * (k + 2) + q]) / T2;
+          for (int j1 = 0; j1 < 3; ++j1) {
+            grad[nf * (k + j1) + q] += (d[j1] / T2) * r;
+            for (int j2 = 0; j2 <= j1; ++j2) a(nf * (k + j1) + q, nf * (k + j2) + q) += (d[j1] * d[j2] / (T2 * T2)) * wq;
+          }
         }
       }
       for (size_t r = 0; r < t.references.size(); ++r) {
         double b[3];
         const int k = grid_.SplineBasis(t.reference_times[r], b, nullptr);
-        const Eigen::Matrix3d& map = t.references[r].map;
-        const Eigen::Matrix3d mtm = map.transpose() * map;
-        const Eigen::Vector3d mte = map.transpose() * e.references[r];
-        for (int j1 = 0; j1 < 3; ++j1) {
-          grad.segment<3>(3 * (k + j1)) += b[j1] * mte;
-          for (int j2 = 0; j2 <= j1; ++j2) a.AddBlock3(k + j1, k + j2, (b[j1] * b[j2]) * mtm);
-        }
+        add_term(t.references[r].map, e.references[r], k, b, k + b[1] + 2.0 * b[2]);
       }
-      solver.Factor(a);
+      solver.Factor(a, border_c, border_d);
     };
 
     Eigen::VectorXd c = solve && !same_point ? t.start : kept_[i];
@@ -277,7 +371,12 @@ NormalEquations TrajectoryNormalEquations::Accumulate(double const* const* slot_
       out.h.block<kSlotSize, kSlotSize>(col, col).noalias() += p.jb.transpose() * p.jb;
       out.g.segment<kSlotSize>(col).noalias() += p.jb.transpose() * p.e;
       const Eigen::Matrix<double, 3, kSlotSize> jpt_jb = p.jp.transpose() * p.jb;
-      for (int j = 0; j < 3; ++j) hcb.block<3, kSlotSize>(3 * (p.k + j), col) += p.b[j] * jpt_jb;
+      for (int j = 0; j < 3; ++j)
+        for (int q = 0; q < nf; ++q) hcb.block<1, kSlotSize>(nf * (p.k + j) + q, col) += p.b[j] * jpt_jb.row(t.free_axes[q]);
+      for (int h = 0; h < nh; ++h) {
+        hcb.block<1, kSlotSize>(nb + 2 * h, col) += jpt_jb.row(t.held_axes[h]);
+        hcb.block<1, kSlotSize>(nb + 2 * h + 1, col) += p.g * jpt_jb.row(t.held_axes[h]);
+      }
     }
     out.g.noalias() -= hcb.transpose() * y;
     Eigen::MatrixXd z = hcb;

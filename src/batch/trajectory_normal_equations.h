@@ -31,9 +31,10 @@
 // TrajectoryPlotCost: automatic differentiation of the one measurement
 // model, TrajectoryPlotMeasurement; ∂e/∂Δt = ∂e/∂Δt|_p - ∂e/∂p v(τ).
 //
-// Requires every target's motion noise positive on every axis (an axis
-// held at w = 0 is a constraint, not a band: TrajectoryProblem keeps the
-// joint problem then). Parallel over targets, reduced in target order: the
+// An axis with motion noise σ = 0 (w = 0 on it: a straight line) is two
+// parameters instead of a band, α and β of c_i = α + β i, which every plot
+// touches: A is then the band bordered by 2 columns per held axis, solved
+// by block elimination (TargetSolver in the .cc). Parallel over targets, reduced in target order: the
 // result does not depend on the number of threads. Evaluations are not
 // thread-safe with each other (the last trajectories are kept).
 //
@@ -66,7 +67,7 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
                             const TrajectoryFrame& frame, const std::vector<RadarTrack>* tracks, int threads);
 
   // A target: its plots (indices into data.plots), anchor (fusion-centre
-  // ENU), motion noise σ (every axis > 0), reference reports, and the
+  // ENU), motion noise σ (0: that axis held at w = 0), reference reports, and the
   // trajectory every solve starts from ([p0, v0, w] block).
   void AddTarget(const std::vector<int>& plots, const Eigen::Vector3d& anchor_enu, const Eigen::Vector3d& sigma,
                  const std::vector<const ReferencePoint*>& references, const double* start_block);
@@ -98,10 +99,20 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
     Eigen::Vector3d sigma;
     std::vector<ReferenceMap> references;
     std::vector<double> reference_times;
-    Eigen::VectorXd start;  // spline coefficients
+    // Parameters: per spline coefficient i its free axes (σ > 0) at
+    // nf i + q (the band), then per held axis (σ = 0: w = 0, a straight
+    // line c_i = α + β i) α and β (the border).
+    std::vector<int> free_axes, held_axes;
+    int band_size = 0, size = 0;
+    Eigen::VectorXd start;
   };
   struct Terms;  // one evaluation of a target's residuals (the .cc)
 
+  void FromBlock(const Target& t, const double* block, Eigen::VectorXd* x) const;
+  // Position (and velocity, if db) at spline interval k with weights b,
+  // held-axis line weight g = k + b_1 + 2 b_2.
+  Eigen::Vector3d PositionAt(const Target& t, const Eigen::VectorXd& x, int k, const double* b, double g,
+                             const double* db, Eigen::Vector3d* velocity) const;
   double EvaluateTarget(const Target& t, const Eigen::VectorXd& c, double const* const* slot_parameters,
                         bool jacobians, Terms* out) const;
 

@@ -216,9 +216,7 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
     return Eigen::Vector3d(it->second.accel_noise_mps2[0], it->second.accel_noise_mps2[1],
                            it->second.accel_noise_mps2[2]);
   };
-  bool fast = !options.reference_autodiff && !eligible.empty();
-  for (int t : eligible) fast &= (motion_sigma(t).array() > 0.0).all();
-  if (fast) {
+  if (!options.reference_autodiff && !eligible.empty()) {
     fast_ = new TrajectoryNormalEquations(data, options.model, grid_, frame_, &tracks_, options.threads);
   }
   for (int t : eligible) {

@@ -116,10 +116,9 @@ class TrajectoryProblem {
 
   ceres::Problem& problem() { return *problem_; }
   // True when the trajectories are eliminated inside one cost function
-  // (batch/trajectory_normal_equations.h: the default whenever every
-  // target's motion noise is positive on every axis); false for the joint
-  // problem Ceres' Schur solver eliminates (BatchOptions::reference_autodiff,
-  // or an axis held at w = 0). Both have the same minimum and information.
+  // (batch/trajectory_normal_equations.h: the default); false for the joint
+  // problem Ceres' Schur solver eliminates (BatchOptions::reference_autodiff).
+  // Both have the same minimum and information.
   bool fast_path() const { return fast_ != nullptr; }
   // True when the offsets' mean is held (see above).
   bool common_offset_held() const { return common_offset_held_; }

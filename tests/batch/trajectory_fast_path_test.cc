@@ -91,7 +91,7 @@ BatchOptions Options(const Problem& p, bool reference_autodiff) {
 
 // Same information at the same point (the start: straight-line
 // trajectories, biases and offsets off the truth), with and without the
-// reference; then the same minimum, both polished (PolishMinimum): every
+// reference, and with held axes (σ = 0); then the same minimum, both polished (PolishMinimum): every
 // estimate within 1e-6 σ, the trajectories within 1 mm, the covariance to
 // 1e-6. Noisy chen2012_adsb, 30 scans (the joint problem needs ~10 s).
 TEST(TrajectoryFastPath, MatchesTheJointProblem) {
@@ -99,19 +99,27 @@ TEST(TrajectoryFastPath, MatchesTheJointProblem) {
   p.scans = 30;
   const SimulatedRun run = Simulate(p, 2, SimulationOptions{});
   const CalibrationData data = PrepareCalibrationData(run.plots, run.sensors);
-  for (bool with_reference : {false, true}) {
+  // Held axes: the vertical of every target (σ_up = 0: a straight line in
+  // Up, the band bordered), and all three of T1 (constant velocity).
+  Sensors held = run.sensors;
+  held.target_motion["default"].accel_noise_mps2 = {1.0, 1.0, 0.0};
+  for (const std::string& id : data.target_ids) held.target_motion[id].accel_noise_mps2 = {1.0, 1.0, 0.0};
+  held.target_motion["T1"].accel_noise_mps2 = {0.0, 0.0, 0.0};
+  for (int variant = 0; variant < 3; ++variant) {
+    const bool with_reference = variant == 1;
+    const Sensors& sensors = variant == 2 ? held : run.sensors;
     BatchOptions fast_o = Options(p, false), joint_o = Options(p, true);
     if (with_reference) {
       fast_o.trajectory.reference = ReferencePoints(run.reference, data);
       joint_o.trajectory.reference = fast_o.trajectory.reference;
     }
-    const std::vector<BiasVector> start = PriorMeans(data, run.sensors);
-    TrajectoryProblem fast(data, run.sensors, fast_o, start, {});
-    TrajectoryProblem joint(data, run.sensors, joint_o, start, {});
+    const std::vector<BiasVector> start = PriorMeans(data, sensors);
+    TrajectoryProblem fast(data, sensors, fast_o, start, {});
+    TrajectoryProblem joint(data, sensors, joint_o, start, {});
     ASSERT_TRUE(fast.fast_path());
     ASSERT_FALSE(joint.fast_path());
     const BiasInformation fi = fast.Information(), ji = joint.Information();
-    EXPECT_LT((fi.data - ji.data).norm(), 1e-9 * ji.data.norm()) << with_reference;
+    EXPECT_LT((fi.data - ji.data).norm(), 1e-9 * ji.data.norm()) << variant;
     EXPECT_LT((fi.prior - ji.prior).norm(), 1e-12 * (1.0 + ji.prior.norm()));
 
     const ceres::Solver::Summary fs = fast.Solve();
@@ -121,8 +129,8 @@ TEST(TrajectoryFastPath, MatchesTheJointProblem) {
     // the weakest directions); polished as the fast path is, both locate
     // the minimum to ~1e-8 σ.
     const PolishSummary jp = PolishMinimum(&joint.problem(), 1);
-    std::printf("reference %d: fast %d iterations + %d polish steps, cost %.12g; joint %d iterations + %d, cost %.12g\n",
-                with_reference, static_cast<int>(fs.iterations.size()) - 1, fast.polish().steps, fs.final_cost,
+    std::printf("variant %d: fast %d iterations + %d polish steps, cost %.12g; joint %d iterations + %d, cost %.12g\n",
+                variant, static_cast<int>(fs.iterations.size()) - 1, fast.polish().steps, fs.final_cost,
                 static_cast<int>(js.iterations.size()) - 1, jp.steps, js.final_cost);
     ASSERT_TRUE(fs.IsSolutionUsable() && js.IsSolutionUsable());
     EXPECT_NEAR(fs.final_cost, js.final_cost, 1e-9 * js.final_cost);
