@@ -237,10 +237,10 @@ bool HasExplanation(const std::vector<NamedDirection>& v, const std::string& wor
 // Noise-free asynchronous data, targets at constant velocity (the motion
 // prior is then unbiased): the exact model recovers every free bias and the
 // difference of the clock offsets from zero to 1e-5 relative (measured:
-// 1.5e-6 relative on the gain and elevation offsets, where the solver stops
-// along the weak range-scale trade, σ/σmax 6e-3: the model itself is exact,
-// cost 3e-20 at the truth; 1e-9 s on the offsets); the common clock offset
-// is the one null direction and is named.
+// 1.5e-6 relative on the gain and angle offsets, from the common clock
+// offset held at 0 instead of 0.025 s, see below; 1e-9 s on the offsets'
+// difference); the common clock offset is the one null direction and is
+// named. With the common offset at the truth: 1e-9.
 TEST(Trajectory, NoiseFreeAsynchronousRecovery) {
   const Problem p = AsyncProblem(60);
   const AsyncRun run = SimulateAsync(p, kAsync, false, false);
@@ -263,6 +263,18 @@ TEST(Trajectory, NoiseFreeAsynchronousRecovery) {
   c[r.space.Find(1, kTimeOffset)] = 1.0;
   c[r.space.Find(0, kTimeOffset)] = -1.0;
   EXPECT_TRUE(r.posterior.Std(c).has_value());
+  // The held common offset is where the 1e-6 comes from: held at the start's
+  // mean 0 instead of the truth's 0.025 s, the radars' poses are taken
+  // 0.025 s off, the ships' ENU frames turned by ~5e-8 rad (0.35 m on the
+  // Earth's radius), which the angle offsets absorb. Started at the true
+  // offsets (the common offset held at the truth) every bias and both
+  // offsets come back to rounding: the model is exact.
+  const CalibrationResult exact = RunBatch(data, s, o, true, std::vector<BiasVector>(2, BiasVector{}),
+                                           kAsync.time_offset_s);
+  ASSERT_TRUE(exact.converged) << exact.termination;
+  ExpectRecovered(p, exact, 1e-9, 1e-9);
+  EXPECT_NEAR(exact.time_offsets_s[0], kAsync.time_offset_s[0], 1e-9);
+  EXPECT_NEAR(exact.time_offsets_s[1], kAsync.time_offset_s[1], 1e-9);
 }
 
 // Manoeuvring targets and ships (process noise on), no measurement noise,
