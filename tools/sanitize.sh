@@ -24,4 +24,7 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=None \
 cmake --build "$build" -j"$(nproc)"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-ctest --test-dir "$build" --output-on-failure -j"$(nproc)"
+# Every test but the Monte Carlo criterion (100 runs x 2 problems of the
+# trajectory solve, whose code the faster tests cover under the sanitizers
+# too: 8 s in Release, 125 s here, the suite's critical path).
+ctest --test-dir "$build" --output-on-failure -j"$(nproc)" -E 'MonteCarloSection6[.]RmseWithinTwentyPercentOfTheBound'
