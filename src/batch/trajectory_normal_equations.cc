@@ -71,7 +71,6 @@ struct PartialSums {
   Eigen::MatrixXd h;
   Eigen::VectorXd g;
   double s = 0.0;
-  int iterations = 0;
 };
 
 }  // namespace
@@ -88,7 +87,6 @@ struct TrajectoryNormalEquations::Terms {
   };
   std::vector<Plot> plots;
   std::vector<Eigen::Vector3d> references;  // e_ref
-  double cost = 0.0;
 };
 
 TrajectoryNormalEquations::TrajectoryNormalEquations(const CalibrationData& data, ModelKind model,
@@ -259,7 +257,6 @@ double TrajectoryNormalEquations::EvaluateTarget(const Target& t, const Eigen::V
     out->references[r] = t.references[r].map * p + t.references[r].offset;
     cost += out->references[r].squaredNorm();
   }
-  out->cost = cost;
   return cost;
 }
 
@@ -343,7 +340,7 @@ NormalEquations TrajectoryNormalEquations::Accumulate(double const* const* slot_
     double cost = EvaluateTarget(t, c, slot_parameters, jacobians, &terms);
     normal_equations(c, terms);
     const int iterations = solve && !same_point ? kMaxTargetIterations : 0;
-    out.iterations = InnerGaussNewton(
+    InnerGaussNewton(
         iterations, &c, &cost,
         [&](double* predicted) {
           Eigen::VectorXd step = -grad;
@@ -387,10 +384,8 @@ NormalEquations TrajectoryNormalEquations::Accumulate(double const* const* slot_
 
   NormalEquations ne;
   NormalEquationSums total(0);
-  int iterations = 0;
-  for (const PartialSums& p : partial) total.AddCost(p.s), iterations += p.iterations;
+  for (const PartialSums& p : partial) total.AddCost(p.s);
   ne.squared_norm = total.cost();
-  last_inner_iterations_ = iterations;
   if (solve) {
     evaluated_at_.assign(n, 0.0);
     for (int s = 0; s < slots; ++s) {

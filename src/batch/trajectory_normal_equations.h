@@ -75,7 +75,6 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
   void Finish();
 
   const std::vector<int>& slot_radars() const { return slot_radars_; }
-  int num_targets() const { return static_cast<int>(targets_.size()); }
 
   // H, g and s in the slots' parameters (8 per slot) at `slot_parameters`
   // (per slot its β block then its Δt block, as Evaluate's parameters).
@@ -89,8 +88,6 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
   // Target i's kept trajectory as a [p0, v0, w] block / set from one.
   void GetBlock(int i, double* block) const;
   void SetBlock(int i, const double* block);
-  // Inner Gauss-Newton iterations of the last evaluation, summed over targets.
-  int last_inner_iterations() const { return last_inner_iterations_; }
 
  private:
   struct Target {
@@ -133,7 +130,6 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
   mutable std::vector<Eigen::VectorXd> kept_;  // per target, spline coefficients
   mutable std::vector<double> evaluated_at_;
   mutable bool evaluated_ = false;
-  mutable int last_inner_iterations_ = 0;
 };
 
 }  // namespace radreg

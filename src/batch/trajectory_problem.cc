@@ -248,8 +248,11 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
     m.block = trajectory_storage_.data() + (targets_.size() - 1) * grid_.block_size();
     for (int a = 0; a < 3; ++a) m.block[3 + a] = v[a];
     double* block = m.block;
+    // The columns of the block the motion prior frees (an axis with σ = 0
+    // holds its accelerations at 0).
+    std::vector<int> held;
     for (int c = 0; c < grid_.block_size(); ++c)
-      if (!(c >= 6 && !(m.sigma[(c - 6) % 3] > 0.0))) m.free_columns.push_back(c);
+      (c >= 6 && !(m.sigma[(c - 6) % 3] > 0.0) ? held : m.free_columns).push_back(c);
     if (fast_) {
       std::vector<const ReferencePoint*> refs;
       for (const ReferencePoint& ref : options.trajectory.reference)
@@ -281,17 +284,12 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
           new ReferenceResidual(ref, frame_, m.anchor_enu, grid_), nullptr, block));
       ++references_used_;
     }
-    std::vector<int> held;
-    for (int c = 0; c < grid_.block_size(); ++c)
-      if (c >= 6 && !(m.sigma[(c - 6) % 3] > 0.0)) held.push_back(c);
     if (!held.empty()) problem_->SetManifold(block, new ceres::SubsetManifold(grid_.block_size(), held));
   }
 
   if (fast_) {
     fast_->Finish();
-    std::vector<double*> blocks;
-    for (int r : fast_->slot_radars()) blocks.push_back(biases_[r].data()), blocks.push_back(&time_offsets_[r]);
-    problem_->AddResidualBlock(fast_, nullptr, blocks);
+    problem_->AddResidualBlock(fast_, nullptr, FastPathBlocks());
   }
 
   // Priors and held parameters.
@@ -357,8 +355,7 @@ ceres::Solver::Summary TrajectoryProblem::Solve() {
     if (summary.IsSolutionUsable()) polish_ = PolishMinimum(problem_.get(), options_.threads);
     // The trajectories at the final biases (the last evaluation may have
     // been of a rejected step).
-    std::vector<const double*> params;
-    for (int r : fast_->slot_radars()) params.push_back(biases_[r].data()), params.push_back(&time_offsets_[r]);
+    const std::vector<double*> params = FastPathBlocks();
     fast_->Accumulate(params.data(), false, true);
     for (size_t i = 0; i < targets_.size(); ++i) fast_->GetBlock(static_cast<int>(i), targets_[i].block);
     return summary;
@@ -397,8 +394,7 @@ BiasInformation TrajectoryProblem::Information() const {
   std::vector<RowMajorMatrix> jac;
   if (fast_) {
     // At the trajectories as they are (solved, started or set).
-    std::vector<const double*> params;
-    for (int r : fast_->slot_radars()) params.push_back(biases_[r].data()), params.push_back(&time_offsets_[r]);
+    const std::vector<double*> params = FastPathBlocks();
     const NormalEquations ne = fast_->Accumulate(params.data(), true, false);
     const auto& slots = fast_->slot_radars();
     auto column = [&](int slot_column) {
@@ -409,8 +405,9 @@ BiasInformation TrajectoryProblem::Information() const {
     for (int i = 0; i < ne.jtj.rows(); ++i)
       for (int j = 0; j < ne.jtj.cols(); ++j) info.data(column(i), column(j)) = ne.jtj(i, j);
   }
-  for (const TargetModel& m : targets_) {
-    if (fast_) break;
+  // The joint problem: each trajectory's Schur complement from its blocks.
+  const std::vector<TargetModel> none;
+  for (const TargetModel& m : fast_ ? none : targets_) {
     const int nf = static_cast<int>(m.free_columns.size());
     Eigen::MatrixXd hxx = Eigen::MatrixXd::Zero(nf, nf);
     Eigen::MatrixXd hxb = Eigen::MatrixXd::Zero(nf, n);
@@ -459,6 +456,15 @@ BiasInformation TrajectoryProblem::Information() const {
     info.prior.block(c, c, k, k) += jac[0].transpose() * jac[0];
   }
   return info;
+}
+
+std::vector<double*> TrajectoryProblem::FastPathBlocks() const {
+  std::vector<double*> blocks;
+  for (int r : fast_->slot_radars()) {
+    blocks.push_back(const_cast<double*>(biases_[r].data()));
+    blocks.push_back(const_cast<double*>(&time_offsets_[r]));
+  }
+  return blocks;
 }
 
 void TrajectoryProblem::SetTrajectory(int i, const Eigen::Vector3d& position_at_origin_enu,

@@ -143,6 +143,9 @@ class TrajectoryProblem {
   const RadarTrack& track(int radar) const { return tracks_[radar]; }
 
  private:
+  // The fast path's parameter blocks: per radar with plots its biases, then
+  // its clock offset (TrajectoryNormalEquations' slots).
+  std::vector<double*> FastPathBlocks() const;
 
   const CalibrationData& data_;
   const BatchOptions options_;
