@@ -10,8 +10,11 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <optional>
+#include <set>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -21,9 +24,47 @@
 
 namespace radreg {
 
+// The largest JSON file radreg reads: 256 MiB. Sensors, problem, truth and
+// study files are kilobytes; a report's covariance grows as the square of
+// its parameters (~20 bytes a number), 256 MiB holding ~3500 parameters
+// (500 radars). A larger file, or an endless one (/dev/zero, a pipe), is
+// refused once this many bytes have been read, before memory runs out.
+constexpr size_t kMaxJsonFileBytes = size_t{256} << 20;
+
 // The text of a file; InputError "<path>: cannot open: <reason>" if it
-// cannot be read.
-std::string ReadTextFile(const std::string& path);
+// cannot be read, "<path>: larger than the <n> MiB a radreg JSON file may
+// have" once more than max_bytes have been read.
+std::string ReadTextFile(const std::string& path, size_t max_bytes = kMaxJsonFileBytes);
+
+// A key that SPEC §5.2 exempts from the unknown-key rule: "description"
+// and any key beginning with "_" (comments).
+inline bool IsCommentKey(const std::string& key) { return key == "description" || (!key.empty() && key[0] == '_'); }
+
+// Tracks the key path of nlohmann's parser callback events and throws
+// InputError "<source>: <key path>: duplicate key ..." for a key that an
+// object already has (nlohmann keeps the last one silently).
+class DuplicateKeyDetector {
+ public:
+  explicit DuplicateKeyDetector(std::string source) : source_(std::move(source)) {}
+
+  // nlohmann's parse_event_t as an int (the enum is per basic_json type);
+  // `key` is the parsed key for a key event.
+  enum Event { kObjectStart = 0, kObjectEnd = 1, kArrayStart = 2, kArrayEnd = 3, kKey = 4, kValue = 5 };
+  void OnEvent(int event, const std::string* key);
+
+ private:
+  struct Frame {
+    bool array = false;
+    size_t index = 0;     // array: the element being read
+    std::string key;      // object: the member being read
+    std::set<std::string> keys;
+  };
+  std::string PathTo(size_t frames) const;  // the path through the first `frames` frames
+  void ElementDone();
+
+  std::string source_;
+  std::vector<Frame> stack_;
+};
 
 // 1-based line of byte offset `byte` (0-based) in `text`.
 long LineOfByte(const std::string& text, size_t byte);
@@ -33,8 +74,20 @@ long LineOfByte(const std::string& text, size_t byte);
 template <typename Json = nlohmann::json>
 Json ParseJsonFile(const std::string& path) {
   const std::string text = ReadTextFile(path);
+  DuplicateKeyDetector duplicates(path);
+  typename Json::parser_callback_t callback = [&duplicates](int /*depth*/, typename Json::parse_event_t event,
+                                                            Json& parsed) {
+    const int e = static_cast<int>(event);
+    if (e == DuplicateKeyDetector::kKey) {
+      const std::string key = parsed.template get<std::string>();
+      duplicates.OnEvent(e, &key);
+    } else {
+      duplicates.OnEvent(e, nullptr);
+    }
+    return true;
+  };
   try {
-    return Json::parse(text);
+    return Json::parse(text, callback);
   } catch (const nlohmann::json::parse_error& e) {
     // e.byte is 1-based: the byte just read when the error was found.
     const size_t byte = e.byte == 0 ? 0 : static_cast<size_t>(e.byte - 1);
@@ -131,6 +184,48 @@ class BasicJsonNode {
   }
 
   bool IsNull() const { return value_->is_null(); }
+
+  // An object whose keys are all in `known`, or comment keys (IsCommentKey);
+  // otherwise "<path>.<key>: unknown key (known: a, b, ...)" (SPEC §5.2).
+  const BasicJsonNode& OnlyKeys(std::initializer_list<const char*> known) const {
+    return OnlyKeys(std::vector<std::string>(known.begin(), known.end()));
+  }
+  const BasicJsonNode& OnlyKeys(const std::vector<std::string>& known) const {
+    RequireObject();
+    for (auto it = value_->begin(); it != value_->end(); ++it) {
+      if (IsCommentKey(it.key())) continue;
+      bool found = false;
+      for (const std::string& k : known) found = found || k == it.key();
+      if (found) continue;
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      Member(it.key(), it.value())
+          .Fail("unknown key (known here: " + list + "; \"description\" and keys beginning with \"_\" are "
+                "comments)");
+    }
+    return *this;
+  }
+
+  // A finite number with lo <= |x| <= hi (lo may be 0: then x may be 0),
+  // for values whose magnitude has a meaning in its unit: `why` says which
+  // (e.g. "m: a range noise beyond this means nothing, below it its square
+  // leaves the solver's arithmetic").
+  // Messages: "must be > 0: a number in [lo, hi] <unit> (<why>), got x" or
+  // "must be a number in [-hi, hi] <unit> (<why>), got x"; a value that is
+  // no finite number gets Number()'s message.
+  double Magnitude(double lo, double hi, const std::string& unit, const std::string& why) const {
+    const double x = Number();
+    const std::string in_unit = unit.empty() ? "" : " " + unit;
+    if (lo > 0.0 && !(x >= lo && x <= hi)) {
+      FailGot("must be > 0: a number in [" + FormatNumber(lo) + ", " + FormatNumber(hi) + "]" + in_unit + " (" +
+              why + ")");
+    }
+    if (lo <= 0.0 && !(std::abs(x) <= hi)) {
+      FailGot("must be a number in [-" + FormatNumber(hi) + ", " + FormatNumber(hi) + "]" + in_unit + " (" + why +
+              ")");
+    }
+    return x;
+  }
 
   double Number() const {
     if (!value_->is_number()) FailGot("must be a number");

@@ -6,20 +6,27 @@
 // "time_offset_s" (SPEC §6), which lives outside the seven-bias block.
 //
 // Rules beyond the SPEC's wording, decided here:
-//  - noise sigmas must be >= 0 (0 is allowed: noise-free simulations);
-//    a prior std must be > 0, or null for "no prior information".
+//  - noise sigmas must be > 0 and a prior std > 0 (or null for "no prior
+//    information"), within the magnitude bounds of BiasBounds/NoiseSigma
+//    below: outside them a value means nothing in its unit, or its square
+//    under- or overflows the solver's arithmetic (1e-300 m, 1e300 deg).
+//    Prior means and a problem's true biases are bounded the same way.
 //  - "prior" present sets RadarSensor::has_prior; a bias that "std" does
-//    not name (or names with null) has no prior information.
+//    not name (or names with null) has no prior information, and then a
+//    prior mean for it is an error unless the bias is fixed (SPEC §5.2).
 //  - time_offset_s is estimated iff the prior names it (in "mean" or in
 //    "std") and "fixed" does not; otherwise held at its prior mean (0).
 //  - a sensors file's "targets" may also be a problem's list of
-//    {id, accel_noise_mps2} (SPEC §5.3: a problem is a sensors file).
+//    {id, accel_noise_mps2} (SPEC §5.3: a problem is a sensors file); a
+//    sensors file that has "scans" is read as a problem, with the
+//    problem's known keys.
 //  - integers (scans, monte_carlo_runs, seed) may be written as floats
 //    with an integral value; seed is an unsigned 64-bit integer.
 //  - sway.<angle>.period_s is required only when amplitude_deg != 0; a
 //    sway on a stabilised platform is validated, then ignored (warning).
-//  - unknown keys are ignored everywhere except inside prior.mean,
-//    prior.std, fixed and bias, whose keys are bias names.
+//  - an unknown key is an error everywhere (SPEC §5.2, §5.3), "description"
+//    and keys beginning with "_" excepted; a duplicate key is an error of
+//    the JSON reader (io/json_util.h).
 //  - writing refuses non-finite values and bad ids (InputError), so that
 //    ReadSensors(WriteSensors(x)) == x; angles are written as the degrees
 //    that read back to the same radians (io/csv_util.h DegreesForFile).
@@ -65,6 +72,48 @@ std::string KnownBiasNames() {
   node.Fail("unknown bias name " + Quoted(name) + " (known: " + KnownBiasNames() + ")");
 }
 
+// Magnitude bounds in file units (SPEC §2 units) for a bias's value (prior
+// mean, a problem's true bias) and for its std (prior std), so that no
+// legitimate sensor is refused but 1e300 or 1e-300 is caught at reading
+// instead of as a solver failure: a range bias beyond 10^7 m (the Earth's
+// diameter) or a gain beyond ±1 (a range scaled to <= 0 or doubled) or an
+// angle beyond ±360° means nothing; a std below 1e-6 m, 1e-12 (gain),
+// 1e-9° or 1e-12 s is finer than anything measured (and its inverse square
+// reaches the ends of the solver's arithmetic), above 1e150 its inverse
+// square underflows.
+struct Bounds {
+  double value_max;
+  double std_min;
+  const char* unit;
+};
+Bounds BiasBounds(int b) {
+  if (b == kTimeOffsetKey) return {1e9, 1e-12, "s"};
+  if (b == kRange) return {1e7, 1e-6, "m"};
+  if (b == kRangeGain) return {1.0, 1e-12, ""};
+  return {360.0, 1e-9, "deg"};
+}
+constexpr double kStdMax = 1e150;
+constexpr const char* kValueWhy = "beyond it a bias means nothing in its unit";
+constexpr const char* kStdWhy =
+    "outside it the std is finer than anything measured or its inverse square leaves the solver's arithmetic";
+
+double BiasValue(const JsonNode& node, int b) {
+  const Bounds bounds = BiasBounds(b);
+  return node.Magnitude(0.0, bounds.value_max, bounds.unit, kValueWhy);
+}
+double BiasStd(const JsonNode& node, int b) {
+  const Bounds bounds = BiasBounds(b);
+  return node.Magnitude(bounds.std_min, kStdMax, bounds.unit, kStdWhy);
+}
+// A measurement noise σ: range in [1e-6, 1e7] m, an angle in [1e-9, 360]°
+// (SPEC §5.2: > 0; noise-free simulation is a flag of radreg simulate).
+double NoiseSigma(const JsonNode& node, bool range) {
+  return range ? node.Magnitude(1e-6, 1e7, "m", "a radar's range noise beyond it means nothing, below it the "
+                                                "solver divides by a square that leaves its arithmetic")
+               : node.Magnitude(1e-9, 360.0, "deg", "an angle noise beyond a turn means nothing, below it the "
+                                                    "solver divides by a square that leaves its arithmetic");
+}
+
 // File unit -> internal unit of bias block entry i.
 double BiasFromFile(int i, double value) { return i >= kAzimuth ? DegToRad(value) : value; }
 // Internal unit -> file unit, exactly invertible by BiasFromFile where possible.
@@ -77,8 +126,11 @@ int IntegerAsInt(const JsonNode& node, int minimum) {
   return static_cast<int>(n);
 }
 
-Geodetic ParseGeodetic(const JsonNode& node) {
+Geodetic ParseGeodetic(const JsonNode& node, const std::vector<std::string>& more_keys = {}) {
   node.RequireObject();
+  std::vector<std::string> keys = {"lat_deg", "lon_deg", "height_m"};
+  keys.insert(keys.end(), more_keys.begin(), more_keys.end());
+  node.OnlyKeys(keys);
   Geodetic g;
   g.lat_deg = node["lat_deg"].InRange(-90.0, 90.0);
   g.lon_deg = node["lon_deg"].Number();
@@ -86,21 +138,35 @@ Geodetic ParseGeodetic(const JsonNode& node) {
   return g;
 }
 
+// The keys of a radar in a sensors file and, more, in a problem file.
+const std::vector<std::string>& RadarKeys(bool problem) {
+  static const std::vector<std::string> sensors = {"id", "noise", "prior", "fixed"};
+  static const std::vector<std::string> problems = {"id",    "noise",    "prior",           "fixed",
+                                                    "platform", "bias", "scan_interval_s", "scan_phase_s",
+                                                    "max_range_m"};
+  return problem ? problems : sensors;
+}
+
 // The part of a radar that a sensors file and a problem file share: id,
-// noise, prior, fixed (SPEC §5.2).
-RadarSensor ParseRadarSensor(const JsonNode& r) {
+// noise, prior, fixed (SPEC §5.2); `problem`: the radar of a problem file.
+RadarSensor ParseRadarSensor(const JsonNode& r, bool problem) {
   r.RequireObject();
+  r.OnlyKeys(RadarKeys(problem));
   RadarSensor s;
   s.id = r["id"].Identifier();
 
   const JsonNode noise = r["noise"];
   noise.RequireObject();
-  s.sigma_range_m = noise["range_m"].NonNegative();
-  s.sigma_azimuth_rad = DegToRad(noise["azimuth_deg"].NonNegative());
-  s.sigma_elevation_rad = DegToRad(noise["elevation_deg"].NonNegative());
+  noise.OnlyKeys({"range_m", "azimuth_deg", "elevation_deg"});
+  s.sigma_range_m = NoiseSigma(noise["range_m"], true);
+  s.sigma_azimuth_rad = DegToRad(NoiseSigma(noise["azimuth_deg"], false));
+  s.sigma_elevation_rad = DegToRad(NoiseSigma(noise["elevation_deg"], false));
 
+  // Prior means given, to check against std and fixed at the end.
+  std::map<int, JsonNode> means;
   if (const auto prior = r.Optional("prior")) {
     prior->RequireObject();
+    prior->OnlyKeys({"mean", "std"});
     s.has_prior = true;
     if (const auto mean = prior->Optional("mean")) {
       mean->RequireObject();
@@ -108,7 +174,8 @@ RadarSensor ParseRadarSensor(const JsonNode& r) {
         const JsonNode node = mean->Member(it.key(), it.value());
         const int b = BiasKey(it.key());
         if (b < 0) UnknownBias(node, it.key());
-        const double v = node.Number();
+        const double v = BiasValue(node, b);
+        means.emplace(b, node);
         if (b == kTimeOffsetKey) {
           s.time_offset_prior_mean_s = v;
           s.time_offset_estimated = true;
@@ -129,7 +196,8 @@ RadarSensor ParseRadarSensor(const JsonNode& r) {
               !std::isfinite(node.value().get<double>())) {
             node.FailGot("must be a number > 0, or null for no prior information");
           }
-          sd = b == kTimeOffsetKey ? node.Number() : BiasFromFile(b, node.Number());
+          const double v = BiasStd(node, b);
+          sd = b == kTimeOffsetKey ? v : BiasFromFile(b, v);
           // A denormal number of degrees is 0 in radians: the prior would
           // divide by zero.
           if (!(*sd > 0.0)) node.FailGot("must be a number > 0 (it is 0 in radians)");
@@ -158,6 +226,17 @@ RadarSensor ParseRadarSensor(const JsonNode& r) {
       }
     }
   }
+  // SPEC §5.2: a prior mean without a std is an error unless the bias is
+  // fixed (without a std the mean is no information: only a held value).
+  for (const auto& [b, node] : means) {
+    const bool has_std = b == kTimeOffsetKey ? s.time_offset_prior_std_s.has_value() : s.prior_std[b].has_value();
+    const bool fixed = b == kTimeOffsetKey ? !s.time_offset_estimated : s.fixed[b];
+    if (!has_std && !fixed) {
+      node.Fail("a prior mean without a std (prior.std." + std::string(b == kTimeOffsetKey ? kTimeOffsetName
+                                                                                             : kBiasNames[b]) +
+                " > 0): give the std, or list the bias in \"fixed\" to hold it at this value");
+    }
+  }
   return s;
 }
 
@@ -174,12 +253,17 @@ void CheckUniqueId(const JsonNode& id_node, const std::string& id, size_t index,
 // "targets" of SPEC §5.2: { "<id>" | "default": { "accel_noise_mps2": [3] } }.
 // The list form of a problem file (SPEC §5.3) is accepted as well, since a
 // problem is a sensors file: each element's id and accel_noise_mps2.
-std::map<std::string, TargetMotion> ParseTargetMotion(const JsonNode& targets) {
+std::map<std::string, TargetMotion> ParseTargetMotion(const JsonNode& targets, bool problem) {
   std::map<std::string, TargetMotion> motion;
   if (targets.value().is_array()) {
     for (size_t i = 0; i < targets.Size(); ++i) {
       const JsonNode t = targets[i];
       t.RequireObject();
+      if (problem) {
+        t.OnlyKeys({"id", "enu_state", "accel_noise_mps2", "reference"});
+      } else {
+        t.OnlyKeys({"id", "accel_noise_mps2"});
+      }
       const JsonNode id_node = t["id"];
       const std::string id = id_node.Identifier();
       if (motion.count(id) != 0) id_node.Fail("duplicate target id " + Quoted(id));
@@ -196,6 +280,7 @@ std::map<std::string, TargetMotion> ParseTargetMotion(const JsonNode& targets) {
       t.Fail("target key must be a target id ([A-Za-z0-9_.-]+) or \"default\", got " + Quoted(it.key()));
     }
     t.RequireObject();
+    t.OnlyKeys({"accel_noise_mps2"});
     motion[it.key()] = TargetMotion{t["accel_noise_mps2"].Numbers<3>(true)};
   }
   return motion;
@@ -203,6 +288,7 @@ std::map<std::string, TargetMotion> ParseTargetMotion(const JsonNode& targets) {
 
 SwayAxis ParseSwayAxis(const JsonNode& node) {
   node.RequireObject();
+  node.OnlyKeys({"mean_deg", "amplitude_deg", "period_s", "phase_deg"});
   SwayAxis a;
   if (const auto v = node.Optional("mean_deg")) a.mean_rad = DegToRad(v->Number());
   if (const auto v = node.Optional("amplitude_deg")) a.amplitude_rad = DegToRad(v->Number());
@@ -215,12 +301,14 @@ SwayAxis ParseSwayAxis(const JsonNode& node) {
 Platform ParsePlatform(const JsonNode& node) {
   node.RequireObject();
   Platform p;
-  p.initial_position = ParseGeodetic(node);
+  p.initial_position =
+      ParseGeodetic(node, {"enu_velocity_mps", "accel_noise_mps2", "stabilized", "sway"});
   p.enu_velocity_mps = node["enu_velocity_mps"].Numbers<3>();
   if (const auto a = node.Optional("accel_noise_mps2")) p.accel_noise_mps2 = a->Numbers<3>(true);
   if (const auto s = node.Optional("stabilized")) p.stabilized = s->Bool();
   if (const auto sway = node.Optional("sway")) {
     sway->RequireObject();
+    sway->OnlyKeys({"heading", "pitch", "roll"});
     if (const auto a = sway->Optional("heading")) p.heading = ParseSwayAxis(*a);
     if (const auto a = sway->Optional("pitch")) p.pitch = ParseSwayAxis(*a);
     if (const auto a = sway->Optional("roll")) p.roll = ParseSwayAxis(*a);
@@ -234,7 +322,7 @@ Platform ParsePlatform(const JsonNode& node) {
 
 ProblemRadar ParseProblemRadar(const JsonNode& r, double problem_scan_interval_s) {
   ProblemRadar radar;
-  radar.sensor = ParseRadarSensor(r);
+  radar.sensor = ParseRadarSensor(r, /*problem=*/true);
   radar.platform = ParsePlatform(r["platform"]);
   const JsonNode bias = r["bias"];
   bias.RequireObject();
@@ -243,9 +331,9 @@ ProblemRadar ParseProblemRadar(const JsonNode& r, double problem_scan_interval_s
     const int b = BiasKey(it.key());
     if (b < 0) UnknownBias(node, it.key());
     if (b == kTimeOffsetKey) {
-      radar.time_offset_s = node.Number();
+      radar.time_offset_s = BiasValue(node, b);
     } else {
-      radar.bias[b] = BiasFromFile(b, node.Number());
+      radar.bias[b] = BiasFromFile(b, BiasValue(node, b));
     }
   }
   radar.scan_interval_s = problem_scan_interval_s;
@@ -257,12 +345,14 @@ ProblemRadar ParseProblemRadar(const JsonNode& r, double problem_scan_interval_s
 
 ProblemTarget ParseProblemTarget(const JsonNode& t) {
   t.RequireObject();
+  t.OnlyKeys({"id", "enu_state", "accel_noise_mps2", "reference"});
   ProblemTarget target;
   target.id = t["id"].Identifier();
   target.enu_state = t["enu_state"].Numbers<6>();
   if (const auto a = t.Optional("accel_noise_mps2")) target.accel_noise_mps2 = a->Numbers<3>(true);
   if (const auto ref = t.Optional("reference")) {
     ref->RequireObject();
+    ref->OnlyKeys({"interval_s", "sigma_horizontal_m", "sigma_vertical_m"});
     ReferenceSpec spec;
     spec.interval_s = (*ref)["interval_s"].Positive();
     spec.sigma_horizontal_m = (*ref)["sigma_horizontal_m"].NonNegative();
@@ -314,13 +404,25 @@ json SensorsToJsonFor(const Sensors& sensors, const std::string& dest) {
     const bool time_offset_in_prior = s.time_offset_estimated || s.time_offset_prior_mean_s != 0.0;
     if (prior_information) {
       json mean = json::object(), std_dev = json::object();
+      // A mean only where it means something (SPEC §5.2: with a std, or
+      // for a fixed bias); a mean that cannot be written so is refused.
       for (int i = 0; i < kNumBiases; ++i) {
         const std::string name = kBiasNames[i];
-        mean[name] = Finite(BiasToFile(i, s.prior_mean[i]), dest, at + ".prior.mean." + name);
+        if (s.prior_std[i] || s.fixed[i]) {
+          mean[name] = Finite(BiasToFile(i, s.prior_mean[i]), dest, at + ".prior.mean." + name);
+        } else if (s.prior_mean[i] != 0.0) {
+          throw InputError(InputErrorMessage(dest, 0, at + ".prior.mean." + name,
+                                             "cannot write a prior mean without a std for a bias that is not fixed"));
+        }
         if (s.prior_std[i]) std_dev[name] = Finite(BiasToFile(i, *s.prior_std[i]), dest, at + ".prior.std." + name);
       }
       if (time_offset_in_prior) {
-        mean[kTimeOffsetName] = Finite(s.time_offset_prior_mean_s, dest, at + ".prior.mean." + kTimeOffsetName);
+        if (!s.time_offset_estimated || s.time_offset_prior_std_s) {
+          mean[kTimeOffsetName] = Finite(s.time_offset_prior_mean_s, dest, at + ".prior.mean." + kTimeOffsetName);
+        } else if (s.time_offset_prior_mean_s != 0.0) {
+          throw InputError(InputErrorMessage(dest, 0, at + ".prior.mean." + kTimeOffsetName,
+                                             "cannot write a prior mean without a std for a free clock offset"));
+        }
         if (s.time_offset_estimated) {
           std_dev[kTimeOffsetName] =
               s.time_offset_prior_std_s
@@ -361,21 +463,31 @@ json SensorsToJsonFor(const Sensors& sensors, const std::string& dest) {
 Sensors SensorsFromJson(const json& j, const std::string& source) {
   const JsonNode root(j, source, "");
   root.RequireObject();
+  // A problem is a sensors file (SPEC §5.3): one with "scans" is read with
+  // the problem's keys (and checked as a problem).
+  const bool problem = root.Has("scans");
+  if (problem) {
+    (void)ProblemFromJson(j, source);
+  } else {
+    root.OnlyKeys({"radars", "targets"});
+  }
   Sensors sensors;
   sensors.source = source;
   const JsonNode radars = NonEmptyArray(root, "radars");
   std::map<std::string, size_t> ids;
   for (size_t i = 0; i < radars.Size(); ++i) {
-    sensors.radars.push_back(ParseRadarSensor(radars[i]));
+    sensors.radars.push_back(ParseRadarSensor(radars[i], problem));
     CheckUniqueId(radars[i]["id"], sensors.radars.back().id, i, &ids);
   }
-  if (const auto targets = root.Optional("targets")) sensors.target_motion = ParseTargetMotion(*targets);
+  if (const auto targets = root.Optional("targets")) sensors.target_motion = ParseTargetMotion(*targets, problem);
   return sensors;
 }
 
 Problem ProblemFromJson(const json& j, const std::string& source) {
   const JsonNode root(j, source, "");
   root.RequireObject();
+  root.OnlyKeys({"name", "scan_interval_s", "scans", "monte_carlo_runs", "seed", "fusion_center", "radars",
+                 "targets"});
   Problem p;
   p.source = source;
   p.name = root["name"].String();

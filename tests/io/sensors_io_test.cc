@@ -39,14 +39,15 @@ json SensorsExample() {
       { "id": "R1",
         "noise": { "range_m": 50, "azimuth_deg": 0.5, "elevation_deg": 0.25 },
         "prior": { "mean": { "range_m": 10, "azimuth_deg": 1.5, "roll_deg": -0.5 },
-                   "std":  { "range_m": 500, "range_gain": 0.02, "azimuth_deg": 3, "yaw_deg": null } },
+                   "std":  { "range_m": 500, "range_gain": 0.02, "azimuth_deg": 3, "yaw_deg": null,
+                             "roll_deg": 1 } },
         "fixed": [ "range_gain", "pitch_deg" ],
-        "comment": "unknown keys are ignored" },
+        "_comment": "keys beginning with _ are comments, an unknown key is an error" },
       { "id": "R2",
         "noise": { "range_m": 40, "azimuth_deg": 0.1, "elevation_deg": 0.2 } } ],
     "targets": { "T1": { "accel_noise_mps2": [1, 1, 0.1] },
                  "default": { "accel_noise_mps2": [2, 2, 0.5] } },
-    "version": 3
+    "_version": 3, "description": "SPEC §5.2's example"
   })");
 }
 
@@ -139,14 +140,17 @@ TEST(SensorsIo, EveryErrorNamesTheFileAndTheKeyPath) {
       {"/radars/1/id", "R1", "radars[1].id: duplicate id \"R1\" (already used by element [0])"},
       {"/radars/1/noise", kRemove, "radars[1].noise: missing required key"},
       {"/radars/1/noise", json::array(), "radars[1].noise: must be an object, got an array"},
-      {"/radars/1/noise/range_m", -3, "radars[1].noise.range_m: must be a number >= 0, got -3"},
+      {"/radars/1/noise/range_m", -3, "radars[1].noise.range_m: must be > 0: a number in [1e-06, 1e+07] m ("},
+      {"/radars/1/noise/range_m", 0, "radars[1].noise.range_m: must be > 0: a number in [1e-06, 1e+07] m ("},
       {"/radars/1/noise/range_m", kRemove, "radars[1].noise.range_m: missing required key"},
-      {"/radars/0/noise/azimuth_deg", "abc", "radars[0].noise.azimuth_deg: must be a number >= 0, got \"abc\""},
-      {"/radars/0/noise/elevation_deg", true, "radars[0].noise.elevation_deg: must be a number >= 0, got true"},
+      {"/radars/0/noise/azimuth_deg", "abc", "radars[0].noise.azimuth_deg: must be a number, got \"abc\""},
+      {"/radars/0/noise/elevation_deg", true, "radars[0].noise.elevation_deg: must be a number, got true"},
       {"/radars/0/noise/elevation_deg", std::numeric_limits<double>::quiet_NaN(),
-       "radars[0].noise.elevation_deg: must be a number >= 0, got nan"},
+       "radars[0].noise.elevation_deg: must be a finite number, got nan"},
       {"/radars/0/noise/range_m", std::numeric_limits<double>::infinity(),
-       "radars[0].noise.range_m: must be a number >= 0, got inf"},
+       "radars[0].noise.range_m: must be a finite number, got inf"},
+      {"/radars/0/comment", "x", "radars[0].comment: unknown key (known here: id, noise, prior, fixed"},
+      {"/version", 3, "version: unknown key (known here: radars, targets"},
       {"/radars/0/prior", json::array(), "radars[0].prior: must be an object, got an array"},
       {"/radars/0/prior/mean/foo_deg", 1, "radars[0].prior.mean.foo_deg: unknown bias name \"foo_deg\""},
       {"/radars/0/prior/mean/range_m", "x", "radars[0].prior.mean.range_m: must be a number, got \"x\""},
@@ -185,7 +189,9 @@ TEST(SensorsIo, ErrorsFromAFileNameItsPath) {
     ReadSensors(path);
     FAIL() << "no exception";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), path + ": radars[1].noise.range_m: must be a number >= 0, got -3");
+    EXPECT_EQ(std::string(e.what()), path + ": radars[1].noise.range_m: must be > 0: a number in [1e-06, 1e+07] m (a radar's range noise "
+                                            "beyond it means nothing, below it the solver divides by a square "
+                                            "that leaves its arithmetic), got -3");
   }
 }
 
@@ -212,12 +218,17 @@ TEST(SensorsIo, ANumberBeyondADoubleIsAnInputErrorWithItsLine) {
 
 // Found by tools/fuzz: a prior std of 4.9e-324 degrees is a valid positive
 // number in the file but 0 in radians, and the prior would divide by it.
+// Now below the bound of a std (its inverse square leaves the solver's
+// arithmetic long before that): refused, as 1e-300 is.
 TEST(SensorsIo, APriorStdThatIsZeroInRadiansIsRefused) {
   json j = SensorsExample();
-  j["radars"][0]["prior"]["std"]["azimuth_deg"] = 4.9e-324;
-  EXPECT_TRUE(ThrowsInputError([&] { SensorsFromJson(j, "s.json"); },
-                               {"s.json: radars[0].prior.std.azimuth_deg: must be a number > 0 (it is 0 in radians)"}));
-  j["radars"][0]["prior"]["std"]["azimuth_deg"] = 1e-300;  // tiny but representable: accepted
+  for (const double tiny : {4.9e-324, 1e-300, 1e-10}) {
+    j["radars"][0]["prior"]["std"]["azimuth_deg"] = tiny;
+    EXPECT_TRUE(ThrowsInputError([&] { SensorsFromJson(j, "s.json"); },
+                                 {"s.json: radars[0].prior.std.azimuth_deg: must be > 0: a number in [1e-09, "}))
+        << tiny;
+  }
+  j["radars"][0]["prior"]["std"]["azimuth_deg"] = 1e-9;  // the bound itself: accepted
   EXPECT_GT(*SensorsFromJson(j, "s.json").radars[0].prior_std[kAzimuth], 0.0);
 }
 
@@ -267,11 +278,14 @@ TEST(SensorsIo, WriteThenReadIsExact) {
     r.sigma_elevation_rad = DegToRad(u(rng) / 3);
     if (k != 1) {
       r.has_prior = true;
-      for (int i = 0; i < kNumBiases; ++i) {
-        r.prior_mean[i] = i >= kAzimuth ? DegToRad(u(rng) - 5) : u(rng) - 5;
-        if ((i + k) % 3 != 0) r.prior_std[i] = i >= kAzimuth ? DegToRad(u(rng)) : u(rng);
-      }
       r.fixed[(k + 2) % kNumBiases] = true;
+      for (int i = 0; i < kNumBiases; ++i) {
+        if ((i + k) % 3 != 0) r.prior_std[i] = i >= kAzimuth ? DegToRad(u(rng)) : u(rng);
+        // SPEC §5.2: a mean only with a std or for a fixed bias.
+        if (r.prior_std[i] || r.fixed[i]) {
+          r.prior_mean[i] = i >= kAzimuth ? DegToRad(u(rng) - 5) : i == kRangeGain ? (u(rng) - 5) / 10 : u(rng) - 5;
+        }
+      }
     }
     if (k == 2) {
       r.time_offset_estimated = true;  // estimated, no prior information
@@ -464,7 +478,7 @@ TEST(SensorsIoProblem, EveryErrorNamesTheFileAndTheKeyPath) {
       {"/fusion_center/height_m", "10", "fusion_center.height_m: must be a number, got \"10\""},
       {"/radars", json::array(), "radars: must be a non-empty array"},
       {"/radars/1/id", "R1", "radars[1].id: duplicate id \"R1\""},
-      {"/radars/1/noise/range_m", -3, "radars[1].noise.range_m: must be a number >= 0, got -3"},
+      {"/radars/1/noise/range_m", -3, "radars[1].noise.range_m: must be > 0: a number in [1e-06, 1e+07] m ("},
       {"/radars/0/platform", kRemove, "radars[0].platform: missing required key"},
       {"/radars/0/platform/lat_deg", -90.5, "radars[0].platform.lat_deg: must be a number in [-90, 90]"},
       {"/radars/0/platform/height_m", kRemove, "radars[0].platform.height_m: missing required key"},

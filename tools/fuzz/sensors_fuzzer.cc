@@ -2,6 +2,7 @@
 // through ReadSensors (ParseJsonFile, then SensorsFromJson). It either
 // returns or throws InputError; what it returns, SensorsToJson writes and
 // SensorsFromJson reads back to the same sensors.
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -41,6 +42,26 @@ void ExpectSame(const Sensors& a, const Sensors& b) {
   }
 }
 
+// SPEC §5.2's strictness holds for whatever the reader accepts: every
+// noise σ within its bounds (> 0), every prior std > 0, no prior mean
+// without a std unless the bias is fixed.
+void ExpectStrict(const Sensors& s) {
+  for (const RadarSensor& r : s.radars) {
+    const std::string at = r.id + ": ";
+    if (!(r.sigma_range_m >= 1e-6 && r.sigma_range_m <= 1e7)) Finding(at + "range noise outside its bounds accepted");
+    for (const double a : {r.sigma_azimuth_rad, r.sigma_elevation_rad}) {
+      if (!(a > 0.0 && a <= 2 * M_PI * (1 + 1e-15))) Finding(at + "angle noise outside its bounds accepted");
+    }
+    for (int i = 0; i < kNumBiases; ++i) {
+      if (r.prior_std[i] && !(*r.prior_std[i] > 0.0)) Finding(at + "prior std <= 0 accepted");
+      if (r.prior_mean[i] != 0.0 && !r.prior_std[i] && !r.fixed[i]) Finding(at + "prior mean without a std accepted");
+    }
+    if (r.time_offset_estimated && r.time_offset_prior_mean_s != 0.0 && !r.time_offset_prior_std_s) {
+      Finding(at + "time offset prior mean without a std accepted");
+    }
+  }
+}
+
 }  // namespace
 }  // namespace radreg::fuzz
 
@@ -49,6 +70,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = WriteInput("sensors.json", data, size);
   radreg::Sensors sensors;
   if (!AcceptsOrRejects("ReadSensors", [&] { sensors = radreg::ReadSensors(path); })) return 0;
+  ExpectStrict(sensors);
   nlohmann::json j;
   MustNotThrow("SensorsToJson of sensors ReadSensors accepted", [&] { j = radreg::SensorsToJson(sensors); });
   // Through the text, as WriteSensors writes it.
