@@ -20,14 +20,53 @@ std::string ErrnoText(int error) { return std::strerror(error); }
 
 }  // namespace
 
-void WriteFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
+namespace fs = std::filesystem;
+
+namespace {
+
+// The last component of `path` followed while it is a symbolic link (at
+// most 40 hops, as the kernel's ELOOP); `path` itself if it is none.
+fs::path FollowLinks(fs::path path) {
+  std::error_code ec;
+  for (int hop = 0; hop < 40 && fs::is_symlink(fs::symlink_status(path, ec)); ++hop) {
+    const fs::path target = fs::read_symlink(path, ec);
+    if (ec) break;
+    path = target.is_absolute() ? target : path.parent_path() / target;
+  }
+  return path;
+}
+
+}  // namespace
+
+std::string ResolvedPath(const std::string& path) {
+  std::error_code ec;
+  fs::path p = fs::absolute(fs::path(path), ec);
+  if (ec) p = fs::path(path);
+  p = FollowLinks(p);
+  const fs::path resolved = fs::weakly_canonical(p, ec);
+  return (ec ? p.lexically_normal() : resolved).string();
+}
+
+bool SameFile(const std::string& a, const std::string& b) {
+  if (ResolvedPath(a) == ResolvedPath(b)) return true;
+  std::error_code ec;
+  return fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec) && !ec;
+}
+
+void WriteFileAtomically(const std::string& requested, const std::function<void(std::ostream&)>& write) {
+  // Through a symbolic link to its target: renaming onto the link would
+  // replace it by a plain file.
+  std::error_code link_ec;
+  const std::string path = fs::is_symlink(fs::symlink_status(requested, link_ec))
+                               ? FollowLinks(fs::path(requested)).string()
+                               : requested;
   const std::string temp = path + ".tmp." + std::to_string(static_cast<long>(::getpid()));
   std::ofstream out(temp, std::ios::binary | std::ios::trunc);
   if (!out) {
     const int error = errno;
     // Nothing was created (the directory may not exist), but be sure.
     std::remove(temp.c_str());
-    throw InputError(InputErrorMessage(path, 0, "", "cannot write: " + ErrnoText(error)));
+    throw InputError(InputErrorMessage(requested, 0, "", "cannot write: " + ErrnoText(error)));
   }
   try {
     write(out);
@@ -43,18 +82,18 @@ void WriteFileAtomically(const std::string& path, const std::function<void(std::
     const int error = errno;
     std::remove(temp.c_str());
     throw InputError(InputErrorMessage(
-        path, 0, "", "cannot write: " + (error != 0 ? ErrnoText(error) : std::string("stream error"))));
+        requested, 0, "", "cannot write: " + (error != 0 ? ErrnoText(error) : std::string("stream error"))));
   }
   if (std::rename(temp.c_str(), path.c_str()) != 0) {
     const int error = errno;
     std::remove(temp.c_str());
-    throw InputError(InputErrorMessage(path, 0, "", "cannot rename " + temp + " to it: " + ErrnoText(error)));
+    throw InputError(
+        InputErrorMessage(requested, 0, "", "cannot rename " + temp + " to " + path + ": " + ErrnoText(error)));
   }
 }
 
 void EnsureDirectory(const std::string& dir) {
   if (dir.empty()) return;  // the current directory
-  namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::is_directory(dir, ec)) return;
   if (fs::exists(dir, ec)) {

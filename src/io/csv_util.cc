@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <system_error>
 
@@ -108,6 +109,10 @@ double DegreesForFile(double radians) {
 // ---- CsvReader ---------------------------------------------------------------
 
 CsvReader::CsvReader(const std::string& path) : path_(path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError(InputErrorMessage(path, 0, "", "cannot open: is a directory, not a CSV file"));
+  }
   FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) {
     const int error = errno;
@@ -145,6 +150,12 @@ bool CsvReader::ReadLine(std::string_view* text) {
     char* raw = nullptr;
     try {
       raw = reader_->next_line();
+    } catch (const io::error::line_length_limit_exceeded&) {
+      // fast-cpp-csv-parser holds a line in a 16 MiB block: memory stays
+      // bounded on an endless file (/dev/zero) or one without line ends.
+      throw InputError(InputErrorMessage(path_, static_cast<long>(reader_->get_file_line()), "",
+                                         "a line longer than 16 MiB: not a CSV file, or one without line ends "
+                                         "(endless?)"));
     } catch (const io::error::base& e) {
       throw InputError(InputErrorMessage(path_, static_cast<long>(reader_->get_file_line()), "",
                                          std::string("cannot read: ") + e.what()));
@@ -152,6 +163,14 @@ bool CsvReader::ReadLine(std::string_view* text) {
     if (raw == nullptr) return false;
     line_ = static_cast<long>(reader_->get_file_line());
     const std::string_view line(raw);
+    // LineReader splits at LF and drops a CR before it: a CR left inside a
+    // line is a CR-only line end (classic Mac OS), which would run every
+    // line into one.
+    if (line.find('\r') != std::string_view::npos) {
+      throw InputError(InputErrorMessage(path_, line_, "",
+                                         "a carriage return inside a line: CR-only line endings are not "
+                                         "supported (convert the file to LF or CRLF line ends)"));
+    }
     const std::string_view trimmed = Trim(line);
     if (trimmed.empty() || trimmed.front() == '#') continue;
     *text = line;

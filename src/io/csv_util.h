@@ -3,8 +3,9 @@
 //
 // CSV dialect (SPEC §5.1): UTF-8 (a BOM is skipped), comma-separated, one
 // header line naming the columns in any order, '#' as the first non-blank
-// character of a line makes it a comment, LF or CRLF line ends. Spaces and
-// tabs around a field are trimmed. Quoting is not supported: no radreg field
+// character of a line makes it a comment, LF or CRLF line ends (CR-only
+// line ends are refused; a line is at most 16 MiB). Spaces and tabs around
+// a field are trimmed. Quoting is not supported: no radreg field
 // (identifiers [A-Za-z0-9_.-]+ and numbers) can contain a comma or a quote,
 // so a quoted field fails its own check with a clear message. Lines that
 // hold nothing but blanks carry no field and are passed over; every other

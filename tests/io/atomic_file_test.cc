@@ -173,5 +173,47 @@ TEST(AtomicFile, FormatDoubleRoundTripsBitForBit) {
   }
 }
 
+// A path that is a symbolic link is written through to its target: the
+// link stays a link (it used to be replaced by a plain file).
+TEST(AtomicFile, WritesThroughASymbolicLink) {
+  TempDir dir;
+  fs::create_directories(dir.File("real"));
+  const std::string target = dir.File("real/report.json");
+  WriteText(target, "old\n");
+  const std::string link = dir.File("link.json");
+  fs::create_symlink("real/report.json", link);  // relative to the link's folder
+  const std::string chain = dir.File("chain.json");
+  fs::create_symlink(link, chain);
+  WriteFileAtomically(chain, [](std::ostream& out) { out << "new\n"; });
+  EXPECT_TRUE(fs::is_symlink(chain));
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_EQ(ReadAll(target), "new\n");
+  EXPECT_FALSE(HasTemporary(dir.path()));
+  EXPECT_FALSE(HasTemporary(dir.File("real")));
+  // A dangling link: the file is created where it points.
+  const std::string dangling = dir.File("dangling.json");
+  fs::create_symlink("real/later.json", dangling);
+  WriteFileAtomically(dangling, [](std::ostream& out) { out << "x\n"; });
+  EXPECT_TRUE(fs::is_symlink(dangling));
+  EXPECT_EQ(ReadAll(dir.File("real/later.json")), "x\n");
+}
+
+TEST(AtomicFile, ResolvedPathsCompareSpellingsLinksAndHardLinks) {
+  TempDir dir;
+  const std::string a = dir.File("a.csv");
+  WriteText(a, "x\n");
+  fs::create_directories(dir.File("sub"));
+  EXPECT_EQ(ResolvedPath(dir.File("sub/../a.csv")), ResolvedPath(a));
+  EXPECT_EQ(ResolvedPath(dir.File("./a.csv")), ResolvedPath(a));
+  fs::create_symlink(a, dir.File("l.csv"));
+  EXPECT_TRUE(SameFile(dir.File("l.csv"), a));
+  fs::create_hard_link(a, dir.File("h.csv"));
+  EXPECT_TRUE(SameFile(dir.File("h.csv"), a));
+  EXPECT_FALSE(SameFile(dir.File("b.csv"), a));
+  // Not yet existing, through a linked folder.
+  fs::create_directory_symlink(dir.File("sub"), dir.File("alias"));
+  EXPECT_TRUE(SameFile(dir.File("alias/new.json"), dir.File("sub/new.json")));
+}
+
 }  // namespace
 }  // namespace radreg
