@@ -25,6 +25,7 @@ find_package(glog REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_path(FCCP_INCLUDE_DIR libfccp/csv.h REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of a Monte Carlo study's problem
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
@@ -35,7 +36,7 @@ target_include_directories(radreg_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src
                            ${GeographicLib_INCLUDE_DIRS} ${FCCP_INCLUDE_DIR})
 target_link_libraries(radreg_lib PUBLIC Ceres::ceres Eigen3::Eigen
                       ${GeographicLib_LIBRARIES} gflags glog::glog
-                      nlohmann_json::nlohmann_json Threads::Threads)
+                      nlohmann_json::nlohmann_json Threads::Threads OpenSSL::Crypto)
 target_compile_definitions(radreg_lib PUBLIC
   RADREG_VERSION="${PROJECT_VERSION}"
   RADREG_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

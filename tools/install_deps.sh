@@ -8,7 +8,7 @@
 set -euo pipefail
 packages=(libceres-dev libeigen3-dev libgeographiclib-dev libgflags-dev
           libgoogle-glog-dev nlohmann-json3-dev libfccp-dev
-          libgtest-dev libbenchmark-dev cmake g++ python3-matplotlib)
+          libgtest-dev libbenchmark-dev libssl-dev cmake g++ python3-matplotlib)
 for extra in "$@"; do
   case "$extra" in
     fuzz) packages+=(clang-14 libclang-rt-14-dev) ;;

@@ -10,6 +10,7 @@
 #include "batch/validation.h"
 #include "cli/command.h"
 #include "cli/common_flags.h"
+#include "cli/output_paths.h"
 #include "geodesy/geodesy.h"
 #include "io/input_error.h"
 #include "io/plot_log.h"
@@ -78,12 +79,38 @@ std::vector<ReferencePoint> ReferencePoints(const ReferenceLog& log, const Calib
   return out;
 }
 
+namespace {
+
+// InputError unless `truth` has the biases of every radar in `radar_ids`:
+// a truth file for other radars is a user's mistake, not a blank column.
+void RequireTruthFor(const Truth& truth, const std::vector<std::string>& radar_ids) {
+  std::vector<std::string> missing;
+  for (const std::string& id : radar_ids)
+    if (truth.RadarIndex(id) < 0) missing.push_back(id);
+  if (missing.empty()) return;
+  std::string m, have;
+  for (const std::string& id : missing) m += (m.empty() ? "" : ", ") + id;
+  for (const std::string& id : truth.radar_ids) have += (have.empty() ? "" : ", ") + id;
+  throw InputError(InputErrorMessage(truth.source, 0, "biases",
+                                     "no truth for radar" + std::string(missing.size() > 1 ? "s " : " ") + m +
+                                         " (it holds " + have + "): a truth file must cover the calibrated radars"));
+}
+
+}  // namespace
+
 void CalibrateOptions::Check() const {
   RequireFlag("plots", plots_path);
   RequireFlag("sensors", sensors_path);
   if (observe) RequireFlag("report", report_path);
+  CheckOutputPaths({{"--plots", plots_path},
+                    {"--sensors", sensors_path},
+                    {observe ? "--at" : "--truth", truth_path},
+                    {"--reference", reference_path}},
+                   {{"--report", report_path}, {"--rectified", rectified_path}});
   if (batch.max_iterations < 0) throw UsageError("--max_iterations must be >= 0");
-  if (batch.threads < 1) throw UsageError("--threads must be >= 1");
+  if (batch.threads < 1 || batch.threads > kMaxThreads)
+    throw UsageError("--threads must be in [1, " + std::to_string(kMaxThreads) + "], got " +
+                     std::to_string(batch.threads));
   if (!(batch.loss_scale > 0)) throw UsageError("--loss_scale must be > 0");
   if (!(batch.abcm_max_elevation_deg > 0 && batch.abcm_max_elevation_deg <= 90))
     throw UsageError("--abcm_max_elevation_deg must be in (0, 90]");
@@ -106,6 +133,7 @@ int CalibrateImpl(const CalibrateOptions& options, std::ostream& out) {
                         ValidatePlotLog(log, sensors, checks)};
   if (!options.truth_path.empty()) context.truth = ReadTruth(options.truth_path);
   const CalibrationData data = PrepareCalibrationData(log, sensors);
+  if (context.truth && !options.observe) RequireTruthFor(*context.truth, data.radar_ids);
   CalibrateOptions with_reference;
   const BatchOptions* batch = &options.batch;
   if (!options.reference_path.empty()) {

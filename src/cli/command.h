@@ -18,6 +18,10 @@
 
 namespace radreg {
 
+// The most threads a --threads flag accepts (a thread pool of 2^31 threads
+// is an overflow, not a request).
+inline constexpr int kMaxThreads = 1024;
+
 class UsageError : public std::runtime_error {
  public:
   explicit UsageError(const std::string& m) : std::runtime_error(m) {}

@@ -11,6 +11,7 @@
 #include "batch/validation.h"
 #include "cli/command.h"
 #include "cli/common_flags.h"
+#include "cli/output_paths.h"
 #include "io/plot_log.h"
 #include "io/sensors_io.h"
 #include "report/history.h"
@@ -28,6 +29,7 @@ void FilterCommandOptions::Check() const {
   RequireFlag("plots", plots_path);
   RequireFlag("sensors", sensors_path);
   RequireFlag("history", history_path);
+  CheckOutputPaths({{"--plots", plots_path}, {"--sensors", sensors_path}}, {{"--history", history_path}});
 }
 
 namespace {

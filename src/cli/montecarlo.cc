@@ -10,6 +10,7 @@
 // Markdown) and the figures (tools/plot_montecarlo.py, matplotlib). Without
 // matplotlib it says so and exits 1 unless --figures=false.
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -20,6 +21,9 @@
 
 #include "cli/command.h"
 #include "cli/common_flags.h"
+#include "cli/output_paths.h"
+#include "io/atomic_file.h"
+#include "io/json_util.h"
 #include "io/input_error.h"
 #include "io/sensors_io.h"
 #include "montecarlo/montecarlo.h"
@@ -106,7 +110,11 @@ int RunMonteCarlo(int argc, char** argv) {
   o.threads = FLAGS_threads;
   o.filter_geometry = FLAGS_filter_geometry;
   o.Check();
-  const Problem problem = ReadProblem(o.problem_path);
+  // One read: the problem and its identity (study.json's problem_sha256)
+  // come from the same bytes.
+  const nlohmann::json problem_file = ParseJsonFile(o.problem_path);
+  const Problem problem = ProblemFromJson(problem_file, o.problem_path);
+  o.problem_sha256 = ProblemSha256(problem_file);
   const double seconds = ComputeMonteCarloRuns(problem, o, std::cerr);
   SummarizeMonteCarlo({o.out_dir}, o.out_dir);
   const int code = Finish(o.out_dir);
@@ -119,6 +127,19 @@ int RunMonteCarloMerge(int argc, char** argv) {
   if (!ParseCommandFlags("montecarlo-merge", __FILE__, {"out"}, &argc, &argv, &dirs)) return 0;
   RequireFlag("out", FLAGS_out);
   if (dirs.empty()) throw UsageError("name the shard folders: radreg montecarlo-merge DIR1 DIR2 ... --out DIR");
+  // The merged summary goes into a folder of its own: into a shard it would
+  // sit beside runs it does not describe.
+  std::vector<NamedPath> inputs;
+  for (const std::string& d : dirs) {
+    if (SameFile(d, FLAGS_out))
+      throw UsageError("--out " + FLAGS_out + " is the shard folder " + d +
+                       ": a merge writes its summary into a folder of its own");
+    inputs.push_back({"shard", d + "/study.json"});
+  }
+  std::error_code ec;
+  if (std::filesystem::is_directory(FLAGS_out + "/runs", ec))
+    throw UsageError("--out " + FLAGS_out + " holds a study's runs/: a merge writes its summary into a folder of its own");
+  CheckOutputPaths(inputs, SummaryOutputs(FLAGS_out));
   SummarizeMonteCarlo(dirs, FLAGS_out);
   return Finish(FLAGS_out);
 }

@@ -12,6 +12,7 @@
 
 #include "cli/command.h"
 #include "cli/common_flags.h"
+#include "cli/output_paths.h"
 #include "io/sensors_io.h"
 #include "model/angles.h"
 
@@ -21,6 +22,10 @@ DEFINE_bool(measurement_noise, true, "Add range/azimuth/elevation noise (false: 
                                      "predictions; the trajectories are unchanged).");
 DEFINE_bool(process_noise, true, "Add white-acceleration process noise to ships and targets "
                                  "(false: exactly constant velocity).");
+
+DEFINE_double(max_plots, radreg::kDefaultMaxPlots,
+              "The most plots (also ship track samples, reference reports) a simulation may make; a problem "
+              "beyond it is refused before anything is allocated.");
 
 namespace radreg {
 namespace {
@@ -56,6 +61,7 @@ std::string AzimuthSpan(std::vector<double> deg) {
 void SimulateOptions::Check() const {
   RequireFlag("problem", problem_path);
   RequireFlag("out", out_dir);
+  CheckOutputPaths({{"--problem", problem_path}}, RunFolderOutputs(out_dir));
   if (run < 0) throw UsageError("--run must be >= 0, got " + std::to_string(run));
 }
 
@@ -135,6 +141,8 @@ int RunSimulate(int argc, char** argv) {
   options.out_dir = FLAGS_out;
   options.simulation.measurement_noise = FLAGS_measurement_noise;
   options.simulation.process_noise = FLAGS_process_noise;
+  if (!(FLAGS_max_plots >= 1)) throw UsageError("--max_plots must be >= 1");
+  options.simulation.max_plots = FLAGS_max_plots;
   SimulateImpl(options, std::cout);
   return 0;
 }

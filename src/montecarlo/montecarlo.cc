@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <functional>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <set>
@@ -16,6 +17,7 @@
 
 #include <glog/logging.h>
 #include <nlohmann/json.hpp>
+#include <openssl/evp.h>
 
 #include "batch/batch_problem.h"
 #include "batch/calibrate.h"
@@ -26,12 +28,14 @@
 #include "batch/trajectory_problem.h"
 #include "cli/calibrate.h"
 #include "cli/command.h"
+#include "cli/output_paths.h"
 #include "filters/filter_runner.h"
 #include "filters/registration_models.h"
 #include "geodesy/geodesy.h"
 #include "io/atomic_file.h"
 #include "io/csv_util.h"
 #include "io/input_error.h"
+#include "io/json_util.h"
 #include "model/angles.h"
 #include "residuals/plot_models.h"
 #include "sim/random.h"
@@ -406,7 +410,7 @@ std::string RunFileName(int run) {
 }
 
 json StudyJson(const Problem& problem, const MonteCarloOptions& o, const std::vector<std::string>& radars) {
-  return {{"problem", problem.name},
+  json j = {{"problem", problem.name},
           {"seed", std::to_string(problem.seed)},
           {"scans", problem.scans},
           {"scan_interval_s", problem.scan_interval_s},
@@ -415,6 +419,39 @@ json StudyJson(const Problem& problem, const MonteCarloOptions& o, const std::ve
           {"filter_geometry", o.filter_geometry},
           {"estimators", o.estimators.empty() ? AllEstimators() : o.estimators},
           {"radars", radars}};
+  if (!o.problem_sha256.empty()) j["problem_sha256"] = o.problem_sha256;
+  return j;
+}
+
+// The keys whose values differ between two study.json objects, for messages.
+std::string DifferingKeys(const json& a, const json& b) {
+  std::string keys;
+  std::set<std::string> all;
+  if (a.is_object())
+    for (auto it = a.begin(); it != a.end(); ++it) all.insert(it.key());
+  if (b.is_object())
+    for (auto it = b.begin(); it != b.end(); ++it) all.insert(it.key());
+  for (const std::string& k : all) {
+    const bool in_a = a.is_object() && a.contains(k), in_b = b.is_object() && b.contains(k);
+    if (in_a && in_b && a[k] == b[k]) continue;
+    keys += (keys.empty() ? "" : ", ") + k + (in_a && in_b ? "" : " (in one only)");
+  }
+  std::string s = "they differ in " + keys;
+  if (keys.find("problem_sha256") != std::string::npos) s += ": the problem files' contents differ";
+  return s;
+}
+
+// The number of run files (run_<k>.csv) in `runs_dir`, 0 if it is missing.
+int CountRunFiles(const std::string& runs_dir) {
+  std::error_code ec;
+  if (!fs::is_directory(runs_dir, ec)) return 0;
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(runs_dir, ec)) {
+    const std::string name = e.path().filename().string();
+    int run = -1;
+    if (std::sscanf(name.c_str(), "run_%d.csv", &run) == 1 && name.find(".tmp.") == std::string::npos) ++n;
+  }
+  return n;
 }
 
 // SPEC §6 problems: the estimators run, those skipped, the checkpoints.
@@ -429,7 +466,7 @@ json Section6StudyJson(const Problem& problem, const MonteCarloOptions& o, const
 
 std::string Progress(int done, int total, double seconds) {
   const int width = 30;
-  const int filled = total ? width * done / total : width;
+  const int filled = total ? static_cast<int>(static_cast<long long>(width) * done / total) : width;
   std::string bar(filled, '=');
   if (filled < width) bar += '>' + std::string(width - filled - 1, ' ');
   char buf[128];
@@ -469,13 +506,50 @@ void CheckEstimatorsFor(const Problem& problem, const std::vector<std::string>& 
   }
 }
 
+std::string ProblemSha256(const json& problem_file) {
+  // Comments do not change the runs: leave them out of the identity.
+  std::function<json(const json&)> strip = [&](const json& v) -> json {
+    if (v.is_object()) {
+      json o = json::object();
+      for (auto it = v.begin(); it != v.end(); ++it)
+        if (!IsCommentKey(it.key())) o[it.key()] = strip(it.value());
+      return o;
+    }
+    if (v.is_array()) {
+      json a = json::array();
+      for (const json& e : v) a.push_back(strip(e));
+      return a;
+    }
+    return v;
+  };
+  const std::string text = strip(problem_file).dump();
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  CHECK_EQ(EVP_Digest(text.data(), text.size(), digest, &length, EVP_sha256(), nullptr), 1) << "OpenSSL SHA-256";
+  static const char* const kHex = "0123456789abcdef";
+  std::string hex;
+  for (unsigned int i = 0; i < length; ++i) {
+    hex += kHex[digest[i] >> 4];
+    hex += kHex[digest[i] & 15];
+  }
+  return hex;
+}
+
 void MonteCarloOptions::Check() const {
   RequireFlag("problem", problem_path);
   RequireFlag("out", out_dir);
+  std::vector<NamedPath> outputs = SummaryOutputs(out_dir);
+  outputs.push_back({"--out " + out_dir + " (its runs/)", out_dir + "/runs", /*folder=*/true});
+  CheckOutputPaths({{"--problem", problem_path}}, outputs);
   if (first_run < 0) throw UsageError("--first_run must be >= 0");
   if (runs < 1) throw UsageError("--runs must be >= 1");
+  // Run indices first_run .. first_run + runs - 1 must be ints.
+  if (first_run > std::numeric_limits<int>::max() - (runs - 1))
+    throw UsageError("--first_run " + std::to_string(first_run) + " with --runs " + std::to_string(runs) +
+                     ": the last run index exceeds " + std::to_string(std::numeric_limits<int>::max()));
   if (checkpoint_every < 1) throw UsageError("--checkpoint_every must be >= 1");
-  if (threads < 1) throw UsageError("--threads must be >= 1");
+  if (threads < 1 || threads > kMaxThreads)
+    throw UsageError("--threads must be in [1, " + std::to_string(kMaxThreads) + "], got " + std::to_string(threads));
   if (!GeometryFromName(filter_geometry))
     throw UsageError("--filter_geometry must be measured or fused, got \"" + filter_geometry + "\"");
   for (const std::string& e : estimators)
@@ -533,7 +607,6 @@ double ComputeMonteCarloRuns(const Problem& problem, const MonteCarloOptions& op
   CheckEstimatorsFor(problem, options.estimators);
   const auto t0 = std::chrono::steady_clock::now();
   const std::string runs_dir = options.out_dir + "/runs";
-  EnsureDirectory(runs_dir);
   std::vector<std::string> radars;
   for (const auto& r : problem.radars) radars.push_back(r.sensor.id);
   const bool section6 = problem.HasSection6Features();
@@ -545,16 +618,26 @@ double ComputeMonteCarloRuns(const Problem& problem, const MonteCarloOptions& op
            "simultaneous scans and synchronised clocks)\n";
   }
   const std::string study_path = options.out_dir + "/study.json";
-  if (fs::exists(study_path)) {
-    std::ifstream in(study_path);
+  // A folder holding another study's runs is refused (the summary would mix
+  // them); one of the same study is extended (montecarlo.h).
+  const int existing_runs = CountRunFiles(runs_dir);
+  if (fs::exists(study_path) || existing_runs > 0) {
     json old;
+    bool readable = false;
     try {
-      old = json::parse(in);
+      old = ParseJsonFile(study_path);
+      readable = true;
     } catch (const std::exception&) {
     }
-    if (old != study)
-      throw InputError(study_path + ": this folder holds a different study (problem or options differ); use a new --out");
+    if (existing_runs > 0 && !readable)
+      throw InputError(runs_dir + ": holds " + std::to_string(existing_runs) +
+                       " run files of a study that no readable study.json describes; use a new --out");
+    if (existing_runs > 0 && old != study)
+      throw InputError(study_path + ": this folder holds " + std::to_string(existing_runs) +
+                       " run files of a different study (" + DifferingKeys(old, study) +
+                       "); use a new --out, or delete " + runs_dir);
   }
+  EnsureDirectory(runs_dir);
   WriteFileAtomically(study_path, [&](std::ostream& os) { os << study.dump(2) << "\n"; });
 
   std::atomic<int> next{0}, done{0};
@@ -624,18 +707,15 @@ void SummarizeMonteCarlo(const std::vector<std::string>& shard_dirs, const std::
   Study study;
   for (const std::string& dir : shard_dirs) {
     const std::string meta_path = dir + "/study.json";
-    std::ifstream in(meta_path);
-    if (!in) throw InputError(meta_path + ": cannot read (not a radreg montecarlo folder?)");
-    json meta;
-    try {
-      meta = json::parse(in);
-    } catch (const std::exception& e) {
-      throw InputError(meta_path + ": " + e.what());
-    }
+    std::error_code ec;
+    if (!fs::is_regular_file(meta_path, ec))
+      throw InputError(meta_path + ": cannot read (not a radreg montecarlo folder?)");
+    const json meta = ParseJsonFile(meta_path);
     if (study.meta.is_null()) {
       study.meta = meta;
     } else if (meta != study.meta) {
-      throw InputError(meta_path + ": a different study from " + shard_dirs[0] + "/study.json");
+      throw InputError(meta_path + ": a different study from " + shard_dirs[0] + "/study.json (" +
+                       DifferingKeys(study.meta, meta) + "): shards merge only within one study");
     }
     if (!fs::is_directory(dir + "/runs")) throw InputError(dir + "/runs: missing");
     for (const auto& e : fs::directory_iterator(dir + "/runs")) {

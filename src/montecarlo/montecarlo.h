@@ -54,6 +54,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "data/problem.h"
 
 namespace radreg {
@@ -82,8 +84,18 @@ struct CalibrationData;
 // run (sim/simulator.h TargetTracks). For the bound; exposed for tests.
 void SetTrueTrajectories(const Problem& problem, int run, const CalibrationData& data, TrajectoryProblem* tp);
 
+// A study's identity: the SHA-256 (hex) of the problem file's canonical
+// JSON (nlohmann's dump of the parsed file: keys sorted, no blanks, numbers
+// in their shortest form), its comments ("description" and keys beginning
+// with "_", SPEC §5.2) left out. Editing anything that changes the runs
+// changes it; re-indenting or re-commenting the file does not.
+std::string ProblemSha256(const nlohmann::json& problem_file);
+
 struct MonteCarloOptions {
   std::string problem_path;
+  // ProblemSha256 of the problem file, stored in study.json as
+  // "problem_sha256" (empty: not stored, for problems built in code).
+  std::string problem_sha256;
   int first_run = 0;
   int runs = 100;
   std::string out_dir;
@@ -114,14 +126,21 @@ struct RunRow {
 
 // Computes runs first_run .. first_run + runs - 1 into out_dir/runs/ (and
 // out_dir/study.json describing the study). Returns the wall time (s).
+// A folder whose runs/ holds run files of another study (a different
+// study.json, or none) is refused (InputError) before anything is written;
+// one of the same study is extended: its runs are kept (a run recomputed
+// gives the same bytes) and the summary covers every run in the folder. A
+// study.json of another study with no run files beside it is replaced.
 double ComputeMonteCarloRuns(const Problem& problem, const MonteCarloOptions& options, std::ostream& log);
 
 // One run, in memory (exposed for tests).
 std::vector<RunRow> MonteCarloRun(const Problem& problem, int run, const MonteCarloOptions& options);
 
 // Reads the run files of every shard directory (their study.json must
-// agree, their runs must not overlap) and writes summary.csv, curves.csv and
-// summary.md into out_dir (which may be one of the shards).
+// agree, problem_sha256 included: InputError naming the keys that differ;
+// their runs must not overlap) and writes summary.csv, curves.csv and
+// summary.md into out_dir (montecarlo's own folder; `radreg
+// montecarlo-merge` refuses an --out that is one of the shards).
 void SummarizeMonteCarlo(const std::vector<std::string>& shard_dirs, const std::string& out_dir);
 
 // The 95% interval of the average of n independent χ²(dof) variables divided

@@ -22,6 +22,66 @@
 namespace radreg {
 namespace {
 
+// Scans of a radar at true times phase + k·interval in [0, end_s), k >= 0.
+double RadarScans(double phase_s, double interval_s, double end_s) {
+  const double k_min = phase_s >= 0.0 ? 0.0 : std::ceil(-phase_s / interval_s);
+  const double k_end = std::ceil((end_s - phase_s) / interval_s);  // first k at or after end_s
+  return std::max(0.0, k_end - k_min);
+}
+
+// Refuses a problem that would make more than options.max_plots plots,
+// track samples or reference reports, naming the key that makes them.
+void CheckSize(const Problem& problem, const SimulationOptions& options, const std::string& file) {
+  const double limit = options.max_plots;
+  auto refuse = [&](const std::string& field, const std::string& what) {
+    throw InputError(InputErrorMessage(file, 0, field,
+                                       what + ", more than the limit of " + FormatDouble(limit) +
+                                           " (radreg simulate --max_plots raises it)"));
+  };
+  // Every ship and target is tracked on the problem's grid of `scans` intervals.
+  if (problem.scans > limit) refuse("scans", std::to_string(problem.scans) + " scans need as many track samples");
+  const double end_s = problem.scans * problem.scan_interval_s;
+  const double targets = static_cast<double>(problem.targets.size());
+  double total = 0.0, largest = -1.0;
+  size_t largest_radar = 0;
+  for (size_t i = 0; i < problem.radars.size(); ++i) {
+    const ProblemRadar& r = problem.radars[i];
+    const double interval = r.scan_interval_s > 0.0 ? r.scan_interval_s : problem.scan_interval_s;
+    const double plots = RadarScans(r.scan_phase_s, interval, end_s) * targets;
+    total += plots;
+    if (plots > largest) {
+      largest = plots;
+      largest_radar = i;
+    }
+    // A ship ahead of its clock is tracked for ceil(Δt / T) + 1 intervals more.
+    const double samples = problem.scans + std::ceil(std::max(0.0, r.time_offset_s) / problem.scan_interval_s);
+    if (samples > limit) {
+      refuse("radars[" + std::to_string(i) + "].bias.time_offset_s",
+             FormatDouble(r.time_offset_s) + " s with scan_interval_s " + FormatDouble(problem.scan_interval_s) +
+                 " s needs " + FormatDouble(samples) + " track samples of its ship");
+    }
+  }
+  if (total > limit) {
+    const ProblemRadar& r = problem.radars[largest_radar];
+    const bool own = r.scan_interval_s > 0.0;
+    const std::string key = own ? "radars[" + std::to_string(largest_radar) + "].scan_interval_s"
+                                : (problem.scan_interval_s * problem.scans > 0 ? "scan_interval_s" : "scans");
+    refuse(key, FormatDouble(own ? r.scan_interval_s : problem.scan_interval_s) + " s over " + FormatDouble(end_s) +
+                    " s (" + std::to_string(problem.scans) + " scans of scan_interval_s " +
+                    FormatDouble(problem.scan_interval_s) + " s) and " + std::to_string(problem.targets.size()) +
+                    " targets make " + FormatDouble(total) + " plots");
+  }
+  for (size_t j = 0; j < problem.targets.size(); ++j) {
+    if (!problem.targets[j].reference) continue;
+    const double reports = end_s / problem.targets[j].reference->interval_s;
+    if (reports > limit) {
+      refuse("targets[" + std::to_string(j) + "].reference.interval_s",
+             FormatDouble(problem.targets[j].reference->interval_s) + " s over " + FormatDouble(end_s) +
+                 " s makes " + FormatDouble(reports) + " reference reports");
+    }
+  }
+}
+
 void Validate(const Problem& problem, int run) {
   const std::string file = problem.source.empty() ? std::string("<problem>") : problem.source;
   auto fail = [&](const std::string& field, const std::string& what) {
@@ -115,6 +175,7 @@ std::vector<WhiteAccelerationTrack> TargetTracks(const Problem& problem, int run
 
 SimulatedRun Simulate(const Problem& problem, int run, const SimulationOptions& options) {
   Validate(problem, run);
+  CheckSize(problem, options, problem.source.empty() ? std::string("<problem>") : problem.source);
   const bool section6 = problem.HasSection6Features();
   const std::uint64_t run_seed = RunSeed(problem.seed, run);
   const double interval_s = problem.scan_interval_s;

@@ -77,10 +77,18 @@
 
 namespace radreg {
 
+// The most plots (and, separately, track samples or reference reports) a
+// simulation may make unless told otherwise: 10^7 plots take ~2 GB on the
+// way to a run folder. A problem beyond it (a 1e-9 s scan interval, 10^9
+// scans) is refused before anything is allocated.
+inline constexpr double kDefaultMaxPlots = 1e7;
+
 struct SimulationOptions {
   bool measurement_noise = true;  // false: plots (and reference reports) are exact
   bool process_noise = true;      // false: ships and targets at exactly constant velocity
+  double max_plots = kDefaultMaxPlots;
 };
+
 
 struct SimulatedRun {
   PlotLog plots;                           // all plots, internal units
@@ -96,7 +104,9 @@ struct SimulatedRun {
 // scan, a non-positive scan interval, a non-positive sway period of an
 // unstabilised platform, a negative run, a non-finite clock offset or scan
 // phase, a non-positive radar scan interval or max_range_m, or a reference
-// target whose interval or sigmas are not > 0; ReadProblem validates the
+// target whose interval or sigmas are not > 0, or more plots, track samples
+// or reference reports than options.max_plots (naming the key that makes
+// them: a scan interval, scans, a clock offset); ReadProblem validates the
 // rest.
 SimulatedRun Simulate(const Problem& problem, int run, const SimulationOptions& options);
 
