@@ -785,6 +785,9 @@ void SummarizeMonteCarlo(const std::vector<std::string>& shard_dirs, const std::
   };
 
   EnsureDirectory(out_dir);
+  // The merged folder describes its study too (the same bytes as each
+  // shard's study.json: parsed and dumped as ComputeMonteCarloRuns dumps it).
+  WriteFileAtomically(out_dir + "/study.json", [&](std::ostream& os) { os << study.meta.dump(2) << "\n"; });
   WriteFileAtomically(out_dir + "/curves.csv", [&](std::ostream& os) {
     os << "estimator,scan,parameter,rmse,crb_std\n";
     for (const std::string& e : estimators)

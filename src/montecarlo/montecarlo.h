@@ -138,9 +138,9 @@ std::vector<RunRow> MonteCarloRun(const Problem& problem, int run, const MonteCa
 
 // Reads the run files of every shard directory (their study.json must
 // agree, problem_sha256 included: InputError naming the keys that differ;
-// their runs must not overlap) and writes summary.csv, curves.csv and
-// summary.md into out_dir (montecarlo's own folder; `radreg
-// montecarlo-merge` refuses an --out that is one of the shards).
+// their runs must not overlap) and writes summary.csv, curves.csv,
+// summary.md and the shards' study.json into out_dir (montecarlo's own
+// folder; `radreg montecarlo-merge` refuses an --out that is a shard).
 void SummarizeMonteCarlo(const std::vector<std::string>& shard_dirs, const std::string& out_dir);
 
 // The 95% interval of the average of n independent χ²(dof) variables divided

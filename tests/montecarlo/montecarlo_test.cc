@@ -53,7 +53,7 @@ void ExpectShardsMergeToOneStudy(const Problem& p, MakeOptions options, TempDir&
   ComputeMonteCarloRuns(p, options(tmp.Sub("a"), 0, 2), log);
   ComputeMonteCarloRuns(p, options(tmp.Sub("b"), 2, 1), log);
   SummarizeMonteCarlo({tmp.Sub("b"), tmp.Sub("a")}, tmp.Sub("merged"));
-  for (const char* f : {"summary.csv", "curves.csv", "summary.md"}) {
+  for (const char* f : {"summary.csv", "curves.csv", "summary.md", "study.json"}) {
     const std::string one = ReadBytes(tmp.Sub("all/") + f);
     EXPECT_FALSE(one.empty()) << f;
     EXPECT_EQ(one, ReadBytes(tmp.Sub("merged/") + f)) << f;
