@@ -31,6 +31,14 @@ std::pair<int, std::string> Invalid(const ReferenceReport& r) {
   }
   if (!(r.sigma_horizontal_m > 0.0)) return {kSigmaH, "must be > 0, got " + FormatDouble(r.sigma_horizontal_m)};
   if (!(r.sigma_vertical_m > 0.0)) return {kSigmaV, "must be > 0, got " + FormatDouble(r.sigma_vertical_m)};
+  // As a radar's noise σ (io/sensors_io.cc): beyond these a σ in metres
+  // means nothing, or its square leaves the solver's arithmetic (1e-300).
+  const char* const why = " m (a position's σ beyond it means nothing, below it the solver divides by a square that "
+                          "leaves its arithmetic), got ";
+  const std::pair<int, double> sigmas[] = {{kSigmaH, r.sigma_horizontal_m}, {kSigmaV, r.sigma_vertical_m}};
+  for (const auto& [column, sigma] : sigmas) {
+    if (!(sigma >= 1e-6 && sigma <= 1e7)) return {column, "must be in [1e-06, 1e+07]" + (why + FormatDouble(sigma))};
+  }
   return {-1, ""};
 }
 

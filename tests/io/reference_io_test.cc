@@ -117,6 +117,8 @@ TEST(ReferenceIo, ErrorsNameFileLineAndColumn) {
       {h + "0,T1,90.5,116,10,10,20\n", ":2: lat_deg: latitude outside [-90, 90] degrees (90.5)"},
       {h + "0,T1,40,116,10,0,20\n", ":2: sigma_horizontal_m: must be > 0, got 0"},
       {h + "0,T1,40,116,10,10,-1\n", ":2: sigma_vertical_m: must be > 0, got -1"},
+      {h + "0,T1,40,116,10,1e-300,20\n", ":2: sigma_horizontal_m: must be in [1e-06, 1e+07] m (a position's σ"},
+      {h + "0,T1,40,116,10,10,1e300\n", ":2: sigma_vertical_m: must be in [1e-06, 1e+07] m"},
       {h + "0,T1,40,116,10,10\n", ":2: sigma_vertical_m: too few fields"},
       {h + "0,T1,40,116,10,10,20,7\n", ":2: "},
       {h, ":1: no reports"},
