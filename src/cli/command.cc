@@ -56,6 +56,8 @@ const std::vector<Command>& Commands() {
        RunMonteCarlo},
       {"montecarlo-merge", "combine Monte Carlo shards (--first_run/--runs) into one result",
        RunMonteCarloMerge},
+      {"export", "a run folder as a recording: ASTERIX capture.pcap and NMEA per radar (SPEC §7)",
+       RunExport},
       {"help", "list the commands", Help},
       {"version", "print the version", Version},
   };

@@ -55,6 +55,7 @@ int RunMonteCarlo(int argc, char** argv);
 int RunMonteCarloMerge(int argc, char** argv);
 int RunFilter(int argc, char** argv);
 int RunCompare(int argc, char** argv);
+int RunExport(int argc, char** argv);
 
 }  // namespace radreg
 

@@ -8,3 +8,5 @@ DEFINE_string(model, "rotation", "Measurement model: rotation (exact) or abcm (t
 DEFINE_string(out, "", "Output folder (simulate: the run folder; montecarlo: the study folder).");
 DEFINE_int32(threads, 2, "Threads (Ceres' in calibrate/observe; parallel runs in montecarlo).");
 DEFINE_string(history, "", "Filter history CSV (SPEC §5.6): written by filter ('-' for stdout), read by compare.");
+DEFINE_string(radar, "", "Radars' ASTERIX sources, ID=SAC/SIC comma-separated (decimal), e.g. R1=25/1,R2=25/2 (SPEC §7).");
+DEFINE_double(earth_radius_factor, 4.0 / 3.0, "k of the 4/3-earth height model, R' = k * 6371000 m (SPEC §7).");

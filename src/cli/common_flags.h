@@ -12,5 +12,7 @@ DECLARE_string(model);
 DECLARE_string(out);
 DECLARE_int32(threads);
 DECLARE_string(history);
+DECLARE_string(radar);
+DECLARE_double(earth_radius_factor);
 
 #endif  // RADREG_CLI_COMMON_FLAGS_H_
