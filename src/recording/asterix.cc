@@ -182,68 +182,69 @@ uint32_t Be(const uint8_t* p, int n) {
   return v;
 }
 
-void Take048(const Item& item, const uint8_t* p, size_t n, Cat048Report* r) {
-  const std::string name = item.name;
-  if (name == "I048/010") {
+// The items SPEC §7 reads, by FRN (CAT048 1.31: 1 I010, 2 I140, 3 I020,
+// 4 I040, 5 I070, 8 I220, 11 I161, 19 I110).
+void Take048(size_t frn, const uint8_t* p, size_t n, Cat048Report* r) {
+  if (frn == 1) {
     r->has_source = true;
     r->sac = p[0];
     r->sic = p[1];
-  } else if (name == "I048/140") {
+  } else if (frn == 2) {
     r->has_time = true;
     r->time_of_day_128 = Be(p, 3);
-  } else if (name == "I048/020") {
+  } else if (frn == 3) {
     r->has_descriptor = true;
     r->typ = static_cast<uint8_t>(p[0] >> 5);
     r->sim = (p[0] >> 4 & 1) != 0;
     r->tst = n >= 2 && (p[1] >> 7 & 1) != 0;
-  } else if (name == "I048/040") {
+  } else if (frn == 4) {
     r->has_polar = true;
     r->rho_256 = static_cast<uint16_t>(Be(p, 2));
     r->theta_16 = static_cast<uint16_t>(Be(p + 2, 2));
-  } else if (name == "I048/070") {
+  } else if (frn == 5) {
     r->has_mode3a = true;
     r->mode3a_v = (p[0] >> 7 & 1) != 0;
     r->mode3a_g = (p[0] >> 6 & 1) != 0;
     r->mode3a_l = (p[0] >> 5 & 1) != 0;
     r->mode3a = static_cast<uint16_t>(Be(p, 2) & 0x0FFF);
-  } else if (name == "I048/110") {
+  } else if (frn == 19) {
     r->has_height = true;
     const uint16_t raw = static_cast<uint16_t>(Be(p, 2) & 0x3FFF);
     r->height_25ft = static_cast<int16_t>(raw & 0x2000 ? static_cast<int>(raw) - 0x4000 : static_cast<int>(raw));
-  } else if (name == "I048/220") {
+  } else if (frn == 8) {
     r->has_address = true;
     r->address = Be(p, 3);
-  } else if (name == "I048/161") {
+  } else if (frn == 11) {
     r->has_track = true;
     r->track = static_cast<uint16_t>(Be(p, 2) & 0x0FFF);
   }
 }
 
-void Take021(const Item& item, const uint8_t* p, size_t n, Cat021Report* r) {
-  const std::string name = item.name;
-  if (name == "I021/010") {
+// By FRN (CAT021 2.6: 1 I010, 2 I040, 5 I071, 7 I131, 11 I080, 16 I140, 17 I090).
+void Take021(size_t frn, const uint8_t* p, size_t n, Cat021Report* r) {
+  if (frn == 1) {
     r->has_source = true;
     r->sac = p[0];
     r->sic = p[1];
-  } else if (name == "I021/040") {
+  } else if (frn == 2) {
     r->has_descriptor = true;
     r->atp = static_cast<uint8_t>(p[0] >> 5);
     r->sim = n >= 2 && (p[1] >> 5 & 1) != 0;
     r->tst = n >= 2 && (p[1] >> 4 & 1) != 0;
-  } else if (name == "I021/080") {
+  } else if (frn == 11) {
     r->has_address = true;
     r->address = Be(p, 3);
-  } else if (name == "I021/071") {
+  } else if (frn == 5) {
     r->has_time_position = true;
     r->time_position_128 = Be(p, 3);
-  } else if (name == "I021/131") {
+  } else if (frn == 7) {
     r->has_position_hr = true;
     r->lat_hr = static_cast<int32_t>(Be(p, 4));
     r->lon_hr = static_cast<int32_t>(Be(p + 4, 4));
-  } else if (name == "I021/140") {
+  } else if (frn == 16) {
     r->has_geometric_height = true;
     r->geometric_height = static_cast<int16_t>(Be(p, 2));
-  } else if (name == "I021/090") {
+  } else if (frn == 17) {
     r->has_quality = true;
     if (n >= 2) {
       r->has_nacp = true;
@@ -264,8 +265,8 @@ std::string At(const std::string& where, size_t offset) {
 template <typename Report>
 void DecodeRecords(int cat, const std::vector<Item>& uap, const uint8_t* data, size_t begin, size_t end,
                    const std::string& where, AsterixContents* out, std::vector<Report>* reports,
-                   void (*take)(const Item&, const uint8_t*, size_t, Report*)) {
-  const std::string category = cat == 48 ? "CAT048" : "CAT021";
+                   void (*take)(size_t, const uint8_t*, size_t, Report*)) {
+  const char* category = cat == 48 ? "CAT048" : "CAT021";
   size_t pos = begin;
   while (pos < end) {
     const size_t record = pos;
@@ -301,7 +302,7 @@ void DecodeRecords(int cat, const std::vector<Item>& uap, const uint8_t* data, s
                                                          ": runs off the block or is malformed (rest of the block skipped)");
           return;
         }
-        take(item, data + item_pos, n, &report);
+        take(frn, data + item_pos, n, &report);
         item_pos += n;
       }
     }

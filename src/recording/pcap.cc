@@ -425,8 +425,13 @@ CaptureContents ReadCaptureBytes(const std::string& source, const uint8_t* data,
 CaptureContents ReadCapture(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(InputErrorMessage(path, 0, "", "cannot open"));
-  std::vector<uint8_t> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw InputError(InputErrorMessage(path, 0, "", "read error"));
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size < 0) throw InputError(InputErrorMessage(path, 0, "", "cannot tell its size"));
+  std::vector<uint8_t> data(static_cast<size_t>(size));
+  in.read(reinterpret_cast<char*>(data.data()), size);
+  if (in.gcount() != size) throw InputError(InputErrorMessage(path, 0, "", "read error"));
   return ReadCaptureBytes(path, data.data(), data.size());
 }
 
