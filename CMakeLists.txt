@@ -74,7 +74,7 @@ endif()
 # libFuzzer targets for the readers (tools/fuzz/*_fuzzer.cc; run them with
 # tools/fuzz.sh). Needs clang: -DCMAKE_CXX_COMPILER=clang++-14. The readers'
 # closure (src/io, src/geodesy) is built again as radreg_fuzz_lib with
-# -fsanitize=address,undefined,fuzzer-no-link, the fuzzers with
+# -fsanitize=address,undefined,fuzzer-no-link (src/recording too), the fuzzers with
 # -fsanitize=fuzzer,address,undefined; undefined behaviour is fatal. The
 # default (gcc) build is not affected.
 option(RADREG_BUILD_FUZZERS "Build the libFuzzer targets in tools/fuzz (clang only)" OFF)
@@ -83,7 +83,7 @@ if(RADREG_BUILD_FUZZERS)
     message(FATAL_ERROR "RADREG_BUILD_FUZZERS needs clang: -DCMAKE_CXX_COMPILER=clang++-14")
   endif()
   set(RADREG_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
-  file(GLOB RADREG_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS src/io/*.cc src/geodesy/*.cc)
+  file(GLOB RADREG_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS src/io/*.cc src/geodesy/*.cc src/recording/*.cc)
   add_library(radreg_fuzz_lib STATIC ${RADREG_FUZZ_LIB_SOURCES})
   target_include_directories(radreg_fuzz_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}
                              ${GeographicLib_INCLUDE_DIRS} ${FCCP_INCLUDE_DIR})
