@@ -52,6 +52,14 @@ bool IsDigits(const std::string& s, int base) {
   return true;
 }
 
+// b - a in degrees, wrapped to (-180, 180].
+double AngleDiffDeg(double a, double b) {
+  double d = std::fmod(b - a, 360.0);
+  if (d > 180.0) d -= 360.0;
+  if (d <= -180.0) d += 360.0;
+  return d;
+}
+
 // A platform record of the plot log (one per distinct stamp of a radar).
 struct PlatformRecord {
   double time_s;
@@ -59,7 +67,8 @@ struct PlatformRecord {
   ReportedAttitude attitude;
 };
 
-// Linear interpolation / extrapolation of the records at time t (run time).
+// The platform at time t (run time): position on the cubic Hermite curve
+// through the records, attitude linear between them; linear beyond the ends.
 NavSample SampleAt(const std::vector<PlatformRecord>& r, double t, double epoch_utc_s, bool unstabilised) {
   size_t i = 0;
   if (r.size() >= 2) {
@@ -82,9 +91,30 @@ NavSample SampleAt(const std::vector<PlatformRecord>& r, double t, double epoch_
   s.utc_s = epoch_utc_s + t;
   s.position.lat_deg = lerp(a.position.lat_deg, b.position.lat_deg);
   s.position.lon_deg = lerp_angle_deg(a.position.lon_deg, b.position.lon_deg);
+  s.position.height_m = lerp(a.position.height_m, b.position.height_m);
+  if (r.size() >= 3 && w > 0.0 && w < 1.0) {
+    // Between two records: the cubic Hermite curve through them with the
+    // Catmull-Rom tangents of their neighbours (non-uniform spacing), which
+    // follows a ship's smooth track far closer than the chord.
+    const size_t i0 = i == 0 ? 0 : i - 1, i3 = std::min(i + 2, r.size() - 1);
+    const auto tangent = [&](size_t lo, size_t hi, auto get) { return (get(r[hi]) - get(r[lo])) / (r[hi].time_s - r[lo].time_s); };
+    const double h = span, s2 = w * w, s3 = s2 * w;
+    const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + w, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
+    // Longitudes unwrapped relative to record i.
+    const double lon0 = a.position.lon_deg;
+    const auto lon = [&](const PlatformRecord& p) { return lon0 + AngleDiffDeg(lon0, p.position.lon_deg); };
+    const auto lat = [](const PlatformRecord& p) { return p.position.lat_deg; };
+    const auto height = [](const PlatformRecord& p) { return p.position.height_m; };
+    const auto hermite = [&](auto get) {
+      const double m1 = tangent(i0, i + 1, get), m2 = tangent(i, i3, get);
+      return h00 * get(a) + h10 * h * m1 + h01 * get(b) + h11 * h * m2;
+    };
+    s.position.lat_deg = hermite(lat);
+    s.position.lon_deg = hermite(lon);
+    s.position.height_m = hermite(height);
+  }
   if (s.position.lon_deg > 180.0) s.position.lon_deg -= 360.0;
   if (s.position.lon_deg <= -180.0) s.position.lon_deg += 360.0;
-  s.position.height_m = lerp(a.position.height_m, b.position.height_m);
   if (unstabilised) {
     s.has_attitude = true;
     s.heading_deg = lerp_angle_deg(RadToDeg(a.attitude.heading), RadToDeg(b.attitude.heading));

@@ -31,9 +31,9 @@
 // NMEA, per radar (recording/nmea.h): ZDA + GGA + HDT at every whole second
 // of run time from its first stamp (rounded down) to its last (rounded up),
 // and PASHR for an unstabilised radar (one whose plots have heading/pitch/
-// roll). The platform position and attitude at those seconds are
-// interpolated linearly between (extrapolated beyond) the plots' own
-// records; HDT is the INS heading of an unstabilised radar and the course
+// roll). The platform position at those seconds is on the cubic Hermite
+// curve through the plots' own records (Catmull-Rom tangents), the attitude
+// linear between them, both linear beyond the first and last record; HDT is the INS heading of an unstabilised radar and the course
 // over ground of a stabilised one. An import interpolating them back at a
 // stamp that is not a whole second sees the resampling's deviation, which
 // the summary states (zero, to the NMEA decimals, when every stamp is a
