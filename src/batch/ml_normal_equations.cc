@@ -219,6 +219,7 @@ NormalEquations MlNormalEquations::AccumulateModel(double const* const* bias, bo
 
 NormalEquations MlNormalEquations::Accumulate(double const* const* slot_biases, bool jacobians,
                                               bool at_anchors) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
   if (model_ == ModelKind::kRotation) return AccumulateModel<RotationAnalytic>(slot_biases, jacobians, at_anchors);
   return AccumulateModel<AbcmAnalytic>(slot_biases, jacobians, at_anchors);
 }

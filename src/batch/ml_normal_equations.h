@@ -33,15 +33,19 @@
 // Per plot: the analytic Jacobians of residuals/analytic_models.h, with
 // T_p2ENU and its derivatives computed once per evaluation per radar.
 // Parallel over fixed chunks of groups reduced in chunk order: the result
-// does not depend on the number of threads. Evaluations are not
-// thread-safe with each other (the last targets are kept); Ceres evaluates
-// one residual block at a time.
+// does not depend on the number of threads. The last targets are kept
+// between evaluations (state mutated by the const Evaluate): a mutex
+// serialises evaluations, so that Ceres' threads (Solver::Options::
+// num_threads > 1), or any other caller, may evaluate concurrently; each
+// evaluation is then exactly what it would be alone, in the order the lock
+// was taken (tests/batch/thread_safety_test.cc).
 //
 // Parameter blocks: the bias blocks of the radars with plots in at least
 // one group, in radar order ("slots"); residuals: 7 N_slots + 1.
 #ifndef RADREG_BATCH_ML_NORMAL_EQUATIONS_H_
 #define RADREG_BATCH_ML_NORMAL_EQUATIONS_H_
 
+#include <mutex>
 #include <vector>
 
 #include <ceres/cost_function.h>
@@ -88,7 +92,10 @@ class MlNormalEquations final : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
   // Group g's target (ECEF, m) at the last evaluation.
-  Eigen::Vector3d TargetEcef(int g) const { return anchors_[g] + targets_[g]; }
+  Eigen::Vector3d TargetEcef(int g) const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return anchors_[g] + targets_[g];
+  }
 
  private:
   template <class Model>
@@ -119,7 +126,8 @@ class MlNormalEquations final : public ceres::CostFunction {
   std::vector<Plot> plots_;
   std::vector<Eigen::Vector3d> anchors_;
   // The last evaluation: its biases and targets (offsets from the
-  // anchors), reused when the next is at the same biases.
+  // anchors), reused when the next is at the same biases; guarded by mutex_.
+  mutable std::mutex mutex_;
   mutable std::vector<Eigen::Vector3d> targets_;
   mutable std::vector<BiasVector> evaluated_at_;
   mutable bool evaluated_ = false;

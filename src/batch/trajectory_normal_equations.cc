@@ -170,6 +170,7 @@ void TrajectoryNormalEquations::FromBlock(const Target& t, const double* block, 
 }
 
 void TrajectoryNormalEquations::GetBlock(int i, double* block) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
   const Target& t = targets_[i];
   const Eigen::VectorXd& x = kept_[i];
   std::vector<double> c(3 * grid_.coefficients());
@@ -185,6 +186,7 @@ void TrajectoryNormalEquations::GetBlock(int i, double* block) const {
 }
 
 void TrajectoryNormalEquations::SetBlock(int i, const double* block) {
+  const std::lock_guard<std::mutex> lock(mutex_);
   FromBlock(targets_[i], block, &kept_[i]);
   evaluated_ = false;
 }
@@ -262,6 +264,7 @@ double TrajectoryNormalEquations::EvaluateTarget(const Target& t, const Eigen::V
 
 NormalEquations TrajectoryNormalEquations::Accumulate(double const* const* slot_parameters, bool jacobians,
                                                       bool solve) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
   const int slots = static_cast<int>(slot_radars_.size());
   const int n = kSlotSize * slots;
   bool same_point = evaluated_ && solve;

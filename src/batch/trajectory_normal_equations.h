@@ -35,8 +35,12 @@
 // parameters instead of a band, α and β of c_i = α + β i, which every plot
 // touches: A is then the band bordered by 2 columns per held axis, solved
 // by block elimination (TargetSolver in the .cc). Parallel over targets, reduced in target order: the
-// result does not depend on the number of threads. Evaluations are not
-// thread-safe with each other (the last trajectories are kept).
+// result does not depend on the number of threads. The last trajectories
+// are kept between evaluations (state mutated by the const Evaluate): a
+// mutex serialises evaluations and the block accessors, so that Ceres'
+// threads (num_threads > 1), or any other caller, may evaluate
+// concurrently; each evaluation is exactly what it would be alone, in the
+// order the lock was taken (tests/batch/thread_safety_test.cc).
 //
 // Parameter blocks: per radar with plots ("slot", in radar order) its
 // biases (7) then its clock offset (1); residuals 8 N_slots + 1.
@@ -44,6 +48,7 @@
 #define RADREG_BATCH_TRAJECTORY_NORMAL_EQUATIONS_H_
 
 #include <memory>
+#include <mutex>
 #include <vector>
 
 #include <ceres/cost_function.h>
@@ -127,6 +132,7 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
   std::vector<std::unique_ptr<ceres::CostFunction>> plot_costs_;
   std::vector<int> plot_cost_of_;  // data.plots index -> plot_costs_ index, -1 if unused
 
+  mutable std::mutex mutex_;  // guards kept_, evaluated_at_, evaluated_
   mutable std::vector<Eigen::VectorXd> kept_;  // per target, spline coefficients
   mutable std::vector<double> evaluated_at_;
   mutable bool evaluated_ = false;
