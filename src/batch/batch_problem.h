@@ -106,6 +106,10 @@ struct BatchOptions {
   double loss_scale = 3.0;
   double abcm_max_elevation_deg = kDefaultAbcmMaxElevationDeg;
   TrajectoryOptions trajectory;  // Formulation::kTrajectory only
+  // Per-solve log lines (Ceres' brief report, the result's warnings) at
+  // INFO / WARNING (true) or VLOG(1) (false: inside a study,
+  // batch/solve_log.h).
+  bool log_per_solve = true;
   // true: the auto-differentiated reference implementation (see above);
   // false: the fast path. Same results to rounding. (ML and pairwise.)
   bool reference_autodiff = false;

@@ -7,6 +7,7 @@
 #include <glog/logging.h>
 
 #include "batch/information.h"
+#include "batch/solve_log.h"
 #include "batch/trajectory_problem.h"
 #include "model/angles.h"
 
@@ -134,10 +135,24 @@ BiasInformation RunTrajectory(const CalibrationData& data, const Sensors& sensor
     res->termination = summary.message;
     res->cost = summary.final_cost;
     res->iterations = static_cast<int>(summary.iterations.size()) - 1;
-    LOG(INFO) << summary.BriefReport();
+    SolveLog(options.log_per_solve, SolveLogLevel::kInfo, summary.BriefReport());
   } else if (solve) {
     res->solved = true;
     res->termination = "nothing to solve";
+  }
+  // Goodness-of-fit counts (batch/goodness_of_fit.h): 3 per plot and per
+  // reference report; per target nf N motion-prior residuals and nf (N + 2)
+  // spline coefficients over its nf axes with motion noise, 2 per held axis.
+  {
+    const long n = tp.grid().intervals();
+    res->fit_data_residuals = 3L * (tp.plots_used() + tp.references_used());
+    res->fit_eliminated = 0;
+    for (const TrajectoryProblem::TargetModel& m : tp.targets()) {
+      long nf = 0;
+      for (int a = 0; a < 3; ++a) nf += m.sigma[a] > 0.0;
+      res->fit_data_residuals += nf * n;
+      res->fit_eliminated += nf * (n + 2) + 2 * (3 - nf);
+    }
   }
   res->biases = tp.biases();
   res->time_offsets_s = tp.time_offsets();
@@ -183,7 +198,7 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
     res.termination = summary.message;
     res.cost = summary.final_cost;
     res.iterations = static_cast<int>(summary.iterations.size()) - 1;
-    LOG(INFO) << summary.BriefReport();
+    SolveLog(options.log_per_solve, SolveLogLevel::kInfo, summary.BriefReport());
   } else if (solve) {
     res.solved = true;
     res.termination = "nothing to solve";
@@ -218,10 +233,16 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
     }
     std::sort(res.down_weighted.begin(), res.down_weighted.end(),
               [](const DownWeighted& a, const DownWeighted& b) { return a.weight < b.weight; });
-    LOG(INFO) << res.down_weighted.size() << " (target, instant) groups down-weighted by the "
-              << LossName(options.loss) << " loss";
+    SolveLog(options.log_per_solve, SolveLogLevel::kInfo,
+             std::to_string(res.down_weighted.size()) + " (target, instant) groups down-weighted by the " +
+                 LossName(options.loss) + " loss");
   }
 
+  // Goodness-of-fit counts (batch/goodness_of_fit.h): ML 3 residuals per
+  // plot and 3 target coordinates per group; pairwise 3 (k - 1) residuals
+  // per group of k plots and no target.
+  res.fit_data_residuals = 3L * (res.plots_used - (options.formulation == Formulation::kMl ? 0 : res.multi_radar_groups));
+  res.fit_eliminated = options.formulation == Formulation::kMl ? 3L * res.multi_radar_groups : 0;
   res.space = ParameterSpace::Free(data.radar_ids, bp.fixed());
   FinishResult(data, ComputeBiasInformation(bp), &res);
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -239,6 +260,25 @@ void FinishResult(const CalibrationData& data, const BiasInformation& info, Cali
   res.data_only = PosteriorCovariance(h_data);
   res.coverage = Coverage(data);
   res.observability = AnalyzeObservability(h_data, res.space, Contexts(data, res.coverage));
+
+  // The goodness of fit: prior residuals are the free parameters with a
+  // prior std; the parameters those the posterior determines.
+  {
+    long priors = 0;
+    for (int i = 0; i < res.space.size(); ++i) {
+      const RadarSensor& sensor = res.sensors[res.space.radar[i]];
+      priors += res.space.bias[i] == kTimeOffset ? sensor.time_offset_prior_std_s.has_value()
+                                                 : sensor.prior_std[res.space.bias[i]].has_value();
+    }
+    const long determined = res.space.size() - res.posterior.null_dimension();
+    const bool robust = res.options.loss != LossKind::kNone;
+    res.fit = AssessFit(res.cost, res.fit_data_residuals + priors, res.fit_eliminated + determined,
+                        res.fit_eliminated, res.solved && res.fit_data_residuals > 0 && !robust,
+                        !res.solved                      ? "not solved (evaluated at given biases)"
+                        : res.fit_data_residuals == 0 ? "nothing solved"
+                                                         : "a robust loss: the cost is not a sum of squares");
+    if (const auto w = FitWarning(res.fit)) res.warnings.push_back(*w);
+  }
 
   for (int i = 0; i < res.space.size(); ++i) {
     const RadarSensor& sensor = res.sensors[res.space.radar[i]];
@@ -283,7 +323,7 @@ void FinishResult(const CalibrationData& data, const BiasInformation& info, Cali
       res.warnings.push_back(buf);
     }
   }
-  for (const auto& w : res.warnings) LOG(WARNING) << w;
+  for (const auto& w : res.warnings) SolveLog(res.options.log_per_solve, SolveLogLevel::kWarning, w);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 
 #include "batch/batch_problem.h"
 #include "batch/covariance.h"
+#include "batch/goodness_of_fit.h"
 #include "batch/observability.h"
 #include "batch/parameter_space.h"
 #include "batch/plot_geometry.h"
@@ -73,6 +74,11 @@ struct CalibrationResult {
   std::vector<DeterminedBy> determined_by;  // per free parameter
   std::vector<RadarCoverage> coverage;
   std::vector<std::string> warnings;
+  // SPEC §5.4 goodness_of_fit (batch/goodness_of_fit.h: the counts). The
+  // formulation's residuals and eliminated target parameters, filled with
+  // the problem; prior residuals and free parameters added by the result.
+  long fit_data_residuals = 0, fit_eliminated = 0;
+  GoodnessOfFit fit;
 
   // Formulation::kTrajectory only (batch/trajectory_problem.h).
   struct TrajectorySummary {

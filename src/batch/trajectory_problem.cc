@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <sstream>
 
 #include <ceres/dynamic_autodiff_cost_function.h>
 #include <ceres/normal_prior.h>
@@ -11,6 +12,7 @@
 #include <glog/logging.h>
 
 #include "batch/problem_blocks.h"
+#include "batch/solve_log.h"
 #include "io/input_error.h"
 #include "model/angles.h"
 #include "residuals/plot_models.h"
@@ -338,9 +340,11 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
     cost->SetNumResiduals(1);
     problem_->AddResidualBlock(cost, nullptr, blocks);
   }
-  LOG(INFO) << "trajectory model: " << targets_.size() << " targets, T = " << grid_.interval_s()
-            << " s, " << grid_.intervals() << " intervals from " << grid_.origin_s() << " s, "
-            << plots_used_ << " plots, " << references_used_ << " reference reports";
+  std::ostringstream what;
+  what << "trajectory model: " << targets_.size() << " targets, T = " << grid_.interval_s() << " s, "
+       << grid_.intervals() << " intervals from " << grid_.origin_s() << " s, " << plots_used_ << " plots, "
+       << references_used_ << " reference reports";
+  SolveLog(options_.log_per_solve, SolveLogLevel::kInfo, what.str());
 }
 
 ceres::Solver::Summary TrajectoryProblem::Solve() {

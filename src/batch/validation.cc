@@ -257,7 +257,15 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
                                        "no target is seen by more than one radar: registration is impossible (" +
                                            counts + ")"));
   }
-  if (options.require_simultaneous && report.simultaneous_groups == 0) {
+  for (const std::string& m : report.messages) LOG(WARNING) << m;
+  if (options.require_simultaneous) RequireSimultaneous(plots_file, &report);
+  return report;
+}
+
+void RequireSimultaneous(const std::string& plots_file, ValidationReport* report) {
+  const std::string counts = std::to_string(report->plots) + " plots of " + std::to_string(report->targets) +
+                             " targets by " + std::to_string(report->radars) + " radars";
+  if (report->simultaneous_groups == 0) {
     throw InputError(InputErrorMessage(
         plots_file, 0, "time_s",
         "no pair of radars saw a common target at the same time: registration is impossible with "
@@ -266,14 +274,14 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
             "; the radars share target ids but never with time_s within 1 ms of each other: for radars "
             "that do not scan together use the trajectory formulation, README)"));
   }
-  if (options.require_simultaneous && report.plots_unpaired > 0) {
-    report.messages.push_back(plots_file + ": " + std::to_string(report.plots_unpaired) + " of " +
-                              std::to_string(report.plots) +
-                              " plots are of a target no other radar saw at the same time (within 1 ms): "
-                              "they carry no registration information");
+  if (report->plots_unpaired > 0) {
+    const std::string m = plots_file + ": " + std::to_string(report->plots_unpaired) + " of " +
+                          std::to_string(report->plots) +
+                          " plots are of a target no other radar saw at the same time (within 1 ms): "
+                          "they carry no registration information";
+    report->messages.push_back(m);
+    LOG(WARNING) << m;
   }
-  for (const std::string& m : report.messages) LOG(WARNING) << m;
-  return report;
 }
 
 }  // namespace radreg

@@ -88,6 +88,12 @@ struct ValidationOptions {
 ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors,
                                  const ValidationOptions& options = {});
 
+// Check 6's simultaneous part on a report made with require_simultaneous =
+// false (a caller that chooses the formulation from the counts first,
+// batch/formulation_choice.h): throws, or adds (and logs) the message on
+// unpaired plots, as ValidatePlotLog with require_simultaneous = true does.
+void RequireSimultaneous(const std::string& plots_file, ValidationReport* report);
+
 }  // namespace radreg
 
 #endif  // RADREG_BATCH_VALIDATION_H_

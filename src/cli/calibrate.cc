@@ -7,6 +7,7 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
+#include "batch/formulation_choice.h"
 #include "batch/validation.h"
 #include "cli/command.h"
 #include "cli/common_flags.h"
@@ -18,7 +19,10 @@
 #include "io/truth_io.h"
 #include "report/report.h"
 
-DEFINE_string(formulation, "ml",
+DEFINE_string(formulation, "auto",
+              "auto (chosen from the data: trajectory when a --reference is given, when a clock "
+              "offset is free, or when fewer than half of the plots are in simultaneous (1 ms) "
+              "multi-radar groups; ml otherwise; the report says which and why), "
               "ml (every plot against a target position per instant; any number of radars), "
               "pairwise (the paper's registration equation between simultaneous plots) or "
               "trajectory (ML with each target's trajectory in time: radars that do not scan "
@@ -45,7 +49,9 @@ DEFINE_bool(allow_radars_without_plots, false,
             "Accept a sensors file naming radars that have no plots in the log (their biases are not "
             "estimated and the report lists them) instead of refusing it.");
 DEFINE_int32(max_iterations, 500, "Maximum Levenberg-Marquardt iterations.");
-DEFINE_string(loss, "none", "Robust loss on the data residuals: none, huber or cauchy (Ceres' losses).");
+DEFINE_string(loss, "none",
+              "Robust loss on the data residuals: none, huber or cauchy (Ceres' losses); ml and "
+              "pairwise only (with auto, an error where the data call for the trajectory formulation).");
 DEFINE_double(loss_scale, 3.0,
               "Scale of the robust loss in whitened units: a plot (ML) or pair (pairwise) whose "
               "whitened residual norm exceeds it is down-weighted and listed in the report.");
@@ -89,21 +95,54 @@ void CalibrateOptions::Check() const {
     throw UsageError("--abcm_max_elevation_deg must be in (0, 90]");
   if (!(batch.trajectory.interval_s >= 0 && std::isfinite(batch.trajectory.interval_s)))
     throw UsageError("--trajectory_interval_s must be >= 0 (0: derived from the log)");
+  if (auto_formulation) return;  // the rest once the formulation is chosen (CheckFormulation)
   if (!reference_path.empty() && batch.formulation != Formulation::kTrajectory)
     throw UsageError("--reference needs --formulation trajectory");
-  if (batch.formulation == Formulation::kTrajectory && batch.loss != LossKind::kNone)
-    throw UsageError("--loss is not supported with --formulation trajectory yet");
+  CheckFormulation(ExplicitFormulation(batch.formulation));
 }
 
-int CalibrateImpl(const CalibrateOptions& options, std::ostream& out) {
-  options.Check();
-  const PlotLog log = ReadPlotLog(options.plots_path);
-  const Sensors sensors = ReadSensors(options.sensors_path);
+void CalibrateOptions::CheckFormulation(const FormulationChoice& choice) const {
+  const bool trajectory = choice.formulation == Formulation::kTrajectory;
+  const std::string chosen =
+      auto_formulation ? " (the formulation chosen from the data is " + std::string(FormulationName(choice.formulation)) +
+                             ": " + choice.reason + ")"
+                       : "";
+  if (trajectory && batch.loss != LossKind::kNone) {
+    throw UsageError(
+        auto_formulation
+            ? "--loss is not supported by the trajectory formulation yet, and these data call for it" + chosen +
+                  ": drop --loss, or pass --formulation ml or pairwise to use the plots of simultaneous groups "
+                  "with a robust loss"
+            : "--loss is not supported with --formulation trajectory yet");
+  }
+  if (!trajectory && trajectory_flags)
+    throw UsageError(
+        "--trajectory_interval_s, --fusion_center and --estimate_common_clock_offset need --formulation "
+        "trajectory" +
+        chosen);
+}
+
+int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
+  given.Check();
+  const PlotLog log = ReadPlotLog(given.plots_path);
+  const Sensors sensors = ReadSensors(given.sensors_path);
   ValidationOptions checks;
-  checks.allow_radars_without_plots = options.allow_radars_without_plots;
-  checks.require_simultaneous = options.batch.formulation != Formulation::kTrajectory;
-  ReportContext context{options.plots_path, options.sensors_path, std::nullopt,
-                        ValidatePlotLog(log, sensors, checks)};
+  checks.allow_radars_without_plots = given.allow_radars_without_plots;
+  checks.require_simultaneous = !given.auto_formulation && given.batch.formulation != Formulation::kTrajectory;
+  ValidationReport validation = ValidatePlotLog(log, sensors, checks);
+  // The formulation: given, or chosen from the data's counts.
+  CalibrateOptions options = given;
+  const FormulationChoice choice = given.auto_formulation
+                                       ? ChooseFormulation(validation, sensors, !given.reference_path.empty())
+                                       : ExplicitFormulation(given.batch.formulation);
+  if (given.auto_formulation) {
+    given.CheckFormulation(choice);
+    options.batch.formulation = choice.formulation;
+    if (choice.formulation != Formulation::kTrajectory) RequireSimultaneous(log.source, &validation);
+  }
+  LOG(INFO) << FormulationName(choice.formulation) << " formulation, " << choice.reason;
+  ReportContext context{options.plots_path, options.sensors_path, std::nullopt, std::move(validation)};
+  context.formulation_reason = choice.reason;
   if (!options.truth_path.empty()) context.truth = ReadTruth(options.truth_path);
   const CalibrationData data = PrepareCalibrationData(log, sensors);
   CalibrateOptions with_reference;
@@ -143,13 +182,15 @@ int CalibrateImpl(const CalibrateOptions& options, std::ostream& out) {
           << FormulationName(options.batch.formulation) << " formulation, " << result.plots_used
           << " of " << result.plots_total << " plots used, "
           << (result.converged ? "converged" : "DID NOT CONVERGE") << " in " << result.iterations
-          << " iterations (cost " << result.cost << ")\n\n";
+          << " iterations (cost " << result.cost << ")\n";
+    human << "formulation " << FormulationName(options.batch.formulation) << ": " << choice.reason << "\n\n";
     human << FormatReportTable(result, context) << "\n";
   } else {
     human << "radreg observe: " << ModelName(options.batch.model) << " model, "
           << FormulationName(options.batch.formulation) << " formulation, at "
           << (context.truth ? "the truth of " + options.truth_path : std::string("the prior mean"))
           << ", " << result.plots_used << " of " << result.plots_total << " plots\n";
+    human << "formulation " << FormulationName(options.batch.formulation) << ": " << choice.reason << "\n";
   }
   human << FormatObservabilitySummary(result);
   if (!options.report_path.empty() && options.report_path != "-")
@@ -183,7 +224,12 @@ CalibrateOptions FromFlags(bool observe) {
   o.reference_path = FLAGS_reference;
   try {
     o.batch.model = ParseModel(FLAGS_model);
-    o.batch.formulation = ParseFormulation(FLAGS_formulation);
+    o.auto_formulation = FLAGS_formulation == "auto";
+    try {
+      if (!o.auto_formulation) o.batch.formulation = ParseFormulation(FLAGS_formulation);
+    } catch (const InputError& e) {
+      throw UsageError(std::string(e.what()) + ", or auto (chosen from the data, the default)");
+    }
     o.batch.loss = ParseLoss(FLAGS_loss);
   } catch (const InputError& e) {
     throw UsageError(e.what());
@@ -205,11 +251,8 @@ CalibrateOptions FromFlags(bool observe) {
       throw UsageError("--fusion_center: expected lat_deg,lon_deg,height_m, got \"" + FLAGS_fusion_center + "\"");
     o.batch.trajectory.frame_origin = g;
   }
-  const bool trajectory = o.batch.formulation == Formulation::kTrajectory;
-  if (!trajectory &&
-      (FLAGS_trajectory_interval_s != 0.0 || !FLAGS_fusion_center.empty() || FLAGS_estimate_common_clock_offset))
-    throw UsageError(
-        "--trajectory_interval_s, --fusion_center and --estimate_common_clock_offset need --formulation trajectory");
+  o.trajectory_flags =
+      FLAGS_trajectory_interval_s != 0.0 || !FLAGS_fusion_center.empty() || FLAGS_estimate_common_clock_offset;
   return o;
 }
 

@@ -1,7 +1,7 @@
 // `radreg calibrate` and `radreg observe`: the batch calibrator's commands.
 //
 //   radreg calibrate --plots P --sensors S [--model rotation|abcm]
-//                    [--formulation ml|pairwise|trajectory] [--report R.json|-]
+//                    [--formulation auto|ml|pairwise|trajectory] [--report R.json|-]
 //                    [--trajectory_interval_s T] [--fusion_center lat,lon,h]
 //                    [--reference reference.csv]
 //                    [--truth truth.json] [--rectified out.csv]
@@ -21,6 +21,7 @@
 
 #include "batch/batch_problem.h"
 #include "batch/calibrate.h"
+#include "batch/formulation_choice.h"
 #include "data/reference.h"
 
 namespace radreg {
@@ -33,12 +34,21 @@ struct CalibrateOptions {
   std::string rectified_path;  // calibrate only
   std::string reference_path;  // --reference (trajectory formulation)
   BatchOptions batch;
+  // --formulation auto (the default): batch.formulation is chosen from the
+  // data (batch/formulation_choice.h) once they are read.
+  bool auto_formulation = false;
+  // A flag of the trajectory formulation only was given (--trajectory_interval_s,
+  // --fusion_center, --estimate_common_clock_offset).
+  bool trajectory_flags = false;
   bool observe = false;
   // A radar of the sensors file without plots: refused (false) or listed
   // in the report with its biases not estimated (true).
   bool allow_radars_without_plots = false;
 
   void Check() const;  // UsageError for missing required flags
+  // UsageError for flags the formulation (given or chosen) does not take:
+  // --loss with the trajectory formulation, the trajectory flags without it.
+  void CheckFormulation(const FormulationChoice& choice) const;
 };
 
 // Runs the command; prints the human-readable output to `out`. Returns the

@@ -5,15 +5,27 @@
 #include <cmath>
 #include <iterator>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 
 #include <glog/logging.h>
 
+#include "batch/solve_log.h"
 #include "filters/kalman.h"
 #include "io/input_error.h"
 #include "model/angles.h"
 
 namespace radreg {
+namespace {
+
+// As a stream prints a double (6 significant digits).
+std::string FormatNumber(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+}  // namespace
 
 const char* GeometryName(GeometryKind g) { return g == GeometryKind::kFused ? "fused" : "measured"; }
 
@@ -170,8 +182,9 @@ FilterResult RunFilter(const CalibrationData& data, const Sensors& sensors, cons
     if (!s.groups.empty()) ++res.updates;
   }
   if (res.abcm_excluded_plots > 0) {
-    LOG(WARNING) << res.abcm_excluded_plots << " plots above " << kDefaultAbcmMaxElevationDeg
-                 << "° elevation (or straight overhead) are not used by the ABCM";
+    SolveLog(options.log_per_solve, SolveLogLevel::kWarning,
+             std::to_string(res.abcm_excluded_plots) + " plots above " + FormatNumber(kDefaultAbcmMaxElevationDeg) +
+                 "° elevation (or straight overhead) are not used by the ABCM");
   }
   if (res.updates == 0) {
     throw InputError(InputErrorMessage(data.plots_source, 0, "",
@@ -183,9 +196,10 @@ FilterResult RunFilter(const CalibrationData& data, const Sensors& sensors, cons
   // augmented dimension is the state and two plots' noise, and L + κ > 0
   // binds there (std::invalid_argument).
   if (TraitsOf(options.method).unscented) options.sigma_points.Check(layout.size() + 6);
-  LOG(INFO) << FilterMethodName(options.method) << ": " << layout.size() << " states ("
-            << TraitsOf(options.method).state_equation << "), " << res.scans << " scans, " << res.updates
-            << " with a measurement";
+  SolveLog(options.log_per_solve, SolveLogLevel::kInfo,
+           std::string(FilterMethodName(options.method)) + ": " + std::to_string(layout.size()) + " states (" +
+               TraitsOf(options.method).state_equation + "), " + std::to_string(res.scans) + " scans, " +
+               std::to_string(res.updates) + " with a measurement");
 
   const auto t0 = std::chrono::steady_clock::now();
   std::unique_ptr<RegistrationFilter> filter = MakeFilter(options, layout);
@@ -216,7 +230,9 @@ FilterResult RunFilter(const CalibrationData& data, const Sensors& sensors, cons
   res.state = filter->state();
   res.covariance = filter->covariance();
   res.biases = layout.Blocks(res.state);
-  LOG(INFO) << FilterMethodName(options.method) << ": " << res.scans << " scans in " << res.seconds << " s";
+  SolveLog(options.log_per_solve, SolveLogLevel::kInfo,
+           std::string(FilterMethodName(options.method)) + ": " + std::to_string(res.scans) + " scans in " +
+               FormatNumber(res.seconds) + " s");
   return res;
 }
 

@@ -69,6 +69,9 @@ struct FilterOptions {
   FilterMethod method = FilterMethod::kAbcmSrukf;
   SigmaPointParameters sigma_points;  // SRUKF methods only
   GeometryKind geometry = GeometryKind::kFused;
+  // The run's log lines (states, timing, ABCM exclusions) at INFO / WARNING
+  // (true) or VLOG(1) (false: inside a study, batch/solve_log.h).
+  bool log_per_solve = true;
 };
 
 struct FilterResult {

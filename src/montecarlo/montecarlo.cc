@@ -209,6 +209,7 @@ void BatchRows(const std::string& estimator, Formulation f, ModelKind m, const R
   o.formulation = f;
   o.model = m;
   o.threads = 1;
+  o.log_per_solve = false;  // thousands of solves: their lines at VLOG(1)
   std::vector<BiasVector> start;
   for (int k : c.checkpoints) {
     const PlotLog log = FirstScans(c.run.plots, k, c.problem.scan_interval_s);
@@ -231,6 +232,7 @@ void FilterRows(FilterMethod method, const std::string& geometry, const RunConte
   FilterOptions o;
   o.method = method;
   o.geometry = *GeometryFromName(geometry);
+  o.log_per_solve = false;
   const std::string name = FilterMethodName(method);
   const FilterResult res = RunFilter(c.full, c.run.sensors, o);
   // History rows by scan (0-based) and parameter.
@@ -279,6 +281,7 @@ BatchOptions TrajectoryBatchOptions(const RunContext& c) {
   o.formulation = Formulation::kTrajectory;
   o.model = ModelKind::kRotation;
   o.threads = 1;
+  o.log_per_solve = false;
   o.trajectory.interval_s = c.problem.scan_interval_s;
   o.trajectory.frame_origin = c.problem.fusion_center;
   if (!c.run.reference.reports.empty()) o.trajectory.reference = ReferencePoints(c.run.reference, c.full);

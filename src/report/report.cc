@@ -100,6 +100,7 @@ json ReportToJson(const CalibrationResult& r, const ReportContext& c) {
   json j;
   j["model"] = ModelName(r.options.model);
   j["formulation"] = FormulationName(r.options.formulation);
+  j["formulation_reason"] = c.formulation_reason.empty() ? "given by the caller" : c.formulation_reason;
   j["plots"] = c.plots_path;
   j["sensors"] = c.sensors_path;
   j["solved"] = r.solved;
@@ -110,6 +111,25 @@ json ReportToJson(const CalibrationResult& r, const ReportContext& c) {
     j["iterations"] = r.iterations;
   } else {
     j["evaluated_at"] = c.truth ? "truth" : "prior_mean";
+  }
+  {
+    const GoodnessOfFit& f = r.fit;
+    json fit = {{"cost", r.solved ? json(f.cost) : json(nullptr)},
+                {"dof", f.dof},
+                {"normalised", r.solved && f.dof > 0 ? json(f.normalised) : json(nullptr)},
+                {"residuals", f.residuals},
+                {"parameters", f.parameters},
+                {"eliminated_target_parameters", f.eliminated},
+                {"checked", f.checked}};
+    if (f.checked) {
+      fit["interval"] = {f.lower, f.upper};
+      fit["false_alarm"] = kFitFalseAlarm;
+      fit["relative_slack"] = kFitRelativeSlack;
+      fit["fits"] = f.fits;
+    } else {
+      fit["not_checked_because"] = f.not_checked_because;
+    }
+    j["goodness_of_fit"] = fit;
   }
   j["plots_total"] = r.plots_total;
   j["plots_used"] = r.plots_used;
@@ -303,6 +323,13 @@ std::string FormatReportTable(const CalibrationResult& r, const ReportContext& c
     o << line;
     if (gross) o << Fmt("  at r̄ = %.0f m", *d.at_range_m);
     o << "\n";
+  }
+  if (r.fit.checked) {
+    o << Fmt("goodness of fit: 2·cost/dof = %.4g", r.fit.normalised) << " over " << r.fit.dof
+      << Fmt(" degrees of freedom (a fit with the stated noise: [%.4g, ", r.fit.lower) << Fmt("%.4g])", r.fit.upper)
+      << (r.fit.fits ? "" : ": DOES NOT FIT, the std are not to be trusted (warning below)") << "\n";
+  } else if (r.solved) {
+    o << "goodness of fit: not checked (" << r.fit.not_checked_because << ")\n";
   }
   return o.str();
 }

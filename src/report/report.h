@@ -22,6 +22,9 @@ struct ReportContext {
   std::string sensors_path;
   std::optional<Truth> truth;  // --truth / --at
   std::optional<ValidationReport> data_checks;  // batch/validation.h, when run
+  // Why the result's formulation (SPEC §5.4 formulation_reason;
+  // batch/formulation_choice.h); empty: "given by the caller".
+  std::string formulation_reason;
 };
 
 // The whole report; `observe` results (solved = false) carry no estimates.

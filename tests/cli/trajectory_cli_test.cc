@@ -62,7 +62,7 @@ TEST(TrajectoryCli, UsageErrors) {
   TempDir tmp;
   const std::string run = SourcePath("data/chen2012_run0");
   const std::string base = "calibrate --plots " + run + "/plots.csv --sensors " + run + "/sensors.json ";
-  Exit e = RunRadreg(base + "--reference x.csv", tmp);
+  Exit e = RunRadreg(base + "--formulation pairwise --reference x.csv", tmp);
   EXPECT_EQ(e.code, 2);
   EXPECT_THAT(e.err, HasSubstr("--reference needs --formulation trajectory"));
   e = RunRadreg(base + "--trajectory_interval_s 5", tmp);
