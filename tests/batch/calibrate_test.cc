@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <string>
@@ -206,30 +207,63 @@ TEST(Observe, Chen2012NullSpaceAndWeakestDirection) {
   EXPECT_GT(attitude, 0.7);
 }
 
-// The Schur-eliminated information matrix is the inverse of Ceres' own
-// covariance of the biases (of the fast path's reduced problem, whose cost
-// function eliminates the targets itself).
+// The information radreg reports (the fast path: the target positions
+// eliminated inside its cost function, analytic Jacobians) is the inverse
+// of Ceres' own covariance of the biases, computed independently: DENSE_SVD
+// of the Jacobian of the joint problem in biases AND target positions (the
+// auto-differentiated reference, BatchOptions::reference_autodiff), the
+// targets marginalised by Ceres, not by radreg, at the reference's own
+// solution.
 TEST(Information, MatchesCeresCovariance) {
   const Problem p = LoadProblem("chen2012.json");
   const SimulatedRun run = Simulate(p, 3, SimulationOptions{});
   const Sensors s = run.sensors;  // the paper's prior: full rank
   const CalibrationData data = PrepareCalibrationData(run.plots, s);
-  BatchProblem bp(data, s, BatchOptions{}, PriorMeans(data, s));
-  bp.Solve();
-  const BiasInformation info = ComputeBiasInformation(bp);
+  BatchOptions ro;
+  ro.reference_autodiff = true;
+  BatchProblem reference(data, s, ro, PriorMeans(data, s));
+  ASSERT_EQ(reference.Solve().termination_type, ceres::CONVERGENCE);
+  ASSERT_GT(reference.num_target_blocks(), 100);
+  // The fast path moved to the reference's solution (its targets then at
+  // their optimum for those biases, as the reference's are).
+  BatchProblem fast(data, s, BatchOptions{}, PriorMeans(data, s));
+  fast.Solve();
+  ASSERT_NE(fast.ml_normal_equations(), nullptr);
+  fast.SetBiases(reference.biases());
+  const BiasInformation info = ComputeBiasInformation(fast);
   const Eigen::MatrixXd ours = (info.data + info.prior).inverse();
+
+  // The joint Jacobian (every plot's 3 residuals and the priors, by every
+  // bias and target coordinate) and its condition number.
+  ceres::CRSMatrix crs;
+  double cost = 0;
+  ASSERT_TRUE(reference.problem().Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, &crs));
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) jacobian(r, crs.cols[k]) = crs.values[k];
+  ASSERT_EQ(jacobian.cols(), 14 + 3 * reference.num_target_blocks());
+  // Columns scaled to unit norm: Jacobi SVD (Ceres' DENSE_SVD is Eigen's
+  // JacobiSVD) is accurate to eps times the condition number of the
+  // column-scaled matrix, not of the raw one (Demmel & Veselić, SIAM J.
+  // Matrix Anal. Appl. 13(4), 1992, doi 10.1137/0613074): metres next to
+  // radians cost nothing.
+  const Eigen::VectorXd column_norms = jacobian.colwise().norm().transpose();
+  const Eigen::MatrixXd scaled = jacobian * column_norms.cwiseInverse().asDiagonal();
+  const Eigen::BDCSVD<Eigen::MatrixXd> jsvd(scaled);
+  const Eigen::VectorXd sv = jsvd.singularValues();
+  const double condition = sv[0] / sv[sv.size() - 1];
+  RecordProperty("scaled_jacobian_condition", std::to_string(condition));
 
   ceres::Covariance::Options co;
   co.algorithm_type = ceres::DENSE_SVD;
-  // Target blocks in metres next to angles in radians: the full matrix's
-  // condition number is ~1e14 though the problem is well posed.
+  // Metres next to radians: well posed, but the raw joint Jacobian's
+  // condition number is ~3e8 (Ceres' default cut is on its reciprocal).
   co.min_reciprocal_condition_number = 1e-20;
   ceres::Covariance cov(co);
-  std::vector<std::pair<const double*, const double*>> blocks;
-  const double* b0 = bp.biases()[0].data();
-  const double* b1 = bp.biases()[1].data();
-  blocks = {{b0, b0}, {b0, b1}, {b1, b1}};
-  ASSERT_TRUE(cov.Compute(blocks, &bp.problem()));
+  const double* b0 = reference.biases()[0].data();
+  const double* b1 = reference.biases()[1].data();
+  const std::vector<std::pair<const double*, const double*>> blocks = {{b0, b0}, {b0, b1}, {b1, b1}};
+  ASSERT_TRUE(cov.Compute(blocks, &reference.problem()));
   Eigen::MatrixXd theirs(14, 14);
   double tmp[49];
   const double* bb[2] = {b0, b1};
@@ -239,23 +273,22 @@ TEST(Information, MatchesCeresCovariance) {
       for (int a = 0; a < 7; ++a)
         for (int c = 0; c < 7; ++c) theirs(7 * i + a, 7 * j + c) = tmp[7 * a + c];
     }
-  // Both invert the same information by different routes (ours: the
-  // matrix; Ceres: an SVD of the fast path's compressed Jacobian, whose
-  // rows come from an eigen-decomposition of the Jacobi-scaled H,
-  // batch/normal_equations.h): they agree to the rounding of an inverse,
-  // eps times the scaled matrix's condition number.
-  const Eigen::MatrixXd full = info.data + info.prior;
-  const Eigen::VectorXd d = full.diagonal().cwiseSqrt().cwiseInverse();
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(d.asDiagonal() * full * d.asDiagonal());
-  const double condition = svd.singularValues()[0] / svd.singularValues()[13];
-  const double tolerance = std::max(1e-9, 100 * condition * std::numeric_limits<double>::epsilon());
-  RecordProperty("condition", std::to_string(condition));
-  EXPECT_LT(tolerance, 1e-6) << "the scaled information is not that ill-conditioned: a bug";
+  // Ceres' SVD: the covariance it inverts is exact for a Jacobian whose
+  // columns are perturbed by ~eps of their norms, which moves (JᵀJ)⁻¹ by
+  // ~2 eps cond(J D⁻¹) relative (D the column norms, above); ours inverts the Schur complement (rounding eps times the
+  // scaled information's condition number, far smaller) of a Jacobian from
+  // other arithmetic (analytic against autodiff: 1e-9, the fast path's
+  // bound against the reference, tests/batch/fast_path_test.cc).
+  const double tolerance = std::max(1e-9, 10 * 2 * condition * std::numeric_limits<double>::epsilon());
+  EXPECT_LT(tolerance, 1e-6) << "the joint problem is not that ill-conditioned: a bug";
+  double worst = 0;
   for (int i = 0; i < 14; ++i)
     for (int j = 0; j < 14; ++j) {
       const double scale = std::sqrt(theirs(i, i) * theirs(j, j));
-      EXPECT_NEAR(ours(i, j), theirs(i, j), tolerance * scale) << i << "," << j;
+      worst = std::max(worst, std::abs(ours(i, j) - theirs(i, j)) / scale);
+      EXPECT_NEAR(ours(i, j), theirs(i, j), tolerance * scale) << i << "," << j << " condition " << condition;
     }
+  std::printf("scaled joint Jacobian condition %.3g, tolerance %.3g, worst %.3g\n", condition, tolerance, worst);
 }
 
 // Noisy chen2012 runs with the paper's prior and, in each run, true biases

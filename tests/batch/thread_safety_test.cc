@@ -159,16 +159,16 @@ TEST(ThreadSafety, TrajectoryNormalEquationsConcurrentEvaluations) {
 // A calibration with `threads` threads: estimates, cost and (with_covariance)
 // the covariance.
 void ExpectSameResult(const CalibrationResult& a, const CalibrationResult& b, const std::string& what,
-                      bool with_covariance = true) {
+                      bool with_covariance = true, double tolerance = 1e-12) {
   ASSERT_EQ(a.space.size(), b.space.size()) << what;
-  EXPECT_NEAR(b.cost, a.cost, 1e-12 * a.cost) << what;
+  EXPECT_NEAR(b.cost, a.cost, tolerance * a.cost) << what;
   for (int i = 0; i < a.space.size(); ++i) {
     const auto s = a.Std(i);
     ASSERT_TRUE(s.has_value()) << what << " " << a.space.names[i];
     const int r = a.space.radar[i], bias = a.space.bias[i];
     const double va = bias == kTimeOffset ? a.time_offsets_s[r] : a.biases[r][bias];
     const double vb = bias == kTimeOffset ? b.time_offsets_s[r] : b.biases[r][bias];
-    EXPECT_NEAR(vb, va, 1e-12 * std::max(*s, std::abs(va))) << what << " " << a.space.names[i];
+    EXPECT_NEAR(vb, va, tolerance * std::max(*s, std::abs(va))) << what << " " << a.space.names[i];
     for (int j = 0; j < a.space.size() && with_covariance; ++j) {
       const double scale = std::sqrt(a.posterior.matrix()(i, i) * a.posterior.matrix()(j, j));
       EXPECT_NEAR(b.posterior.matrix()(i, j), a.posterior.matrix()(i, j), 1e-12 * scale) << what << " " << i << "," << j;
@@ -207,13 +207,15 @@ TEST(ThreadSafety, SolvesWithSeveralThreadsAsWithOne) {
     o.threads = 4;
     const CalibrationResult four = RunBatch(data, run.sensors, o, true, PriorMeans(data, run.sensors));
     ASSERT_TRUE(one.converged);
-    // Solved: the estimate and cost to 1e-12. Not the covariance: Ceres'
-    // own multi-threaded evaluation sums cost and gradient over residual
-    // blocks in a thread-dependent order (an ulp), the LM path follows, and
-    // the covariance is evaluated at the kept trajectories, whose inner
-    // solves stop at kTargetDecrement: they inherit that as ~3e-11. At
-    // one point (evaluated, not solved) the covariance is bit-identical.
-    ExpectSameResult(one, four, "trajectory solved", false);
+    // Solved: Ceres' own multi-threaded evaluation sums cost and gradient
+    // over residual blocks in a thread- (and schedule-) dependent order,
+    // an ulp; the LM path follows it, and the kept trajectories, whose
+    // inner solves stop at kTargetDecrement, carry it into the solution as
+    // ~3e-11 σ and into the covariance evaluated there as ~3e-11: the
+    // estimate and cost are compared to 1e-10 (of the std), far below the
+    // ~1e-8 σ to which any solve locates the minimum (batch_problem.h).
+    // At one point (evaluated, not solved) the covariance is bit-identical.
+    ExpectSameResult(one, four, "trajectory solved", false, 1e-10);
     o.threads = 1;
     const CalibrationResult at_one = RunBatch(data, run.sensors, o, false, PriorMeans(data, run.sensors));
     o.threads = 4;

@@ -168,7 +168,9 @@ INSTANTIATE_TEST_SUITE_P(
                   "dup.csv:4: time_s: radar R1 has two plots of target T1 at the same time (lines 2 and 4"},
         ErrorCase{"PlatformJump", "calibrate --plots @TMP/jump.csv --sensors " + kSensors, 1,
                   "jump.csv:4: lat_deg/lon_deg/height_m: radar R1's platform moves 111"},
-        ErrorCase{"NoCommonInstant", "observe --plots @TMP/apart.csv --sensors " + kSensors + " --report @TMP/o.json",
+        // (--formulation auto would take the trajectory formulation here.)
+        ErrorCase{"NoCommonInstant",
+                  "observe --plots @TMP/apart.csv --sensors " + kSensors + " --formulation ml --report @TMP/o.json",
                   1, "apart.csv: time_s: no pair of radars saw a common target at the same time"},
         ErrorCase{"FilterSingleRadar",
                   "filter --method aam-kf --plots @TMP/single.csv --sensors " + kSensors + " --history @TMP/h.csv", 1,

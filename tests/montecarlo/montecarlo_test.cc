@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include <boost/math/distributions/chi_squared.hpp>
 #include <gtest/gtest.h>
 
 #include "batch/calibrate.h"
@@ -235,10 +236,17 @@ TEST(MonteCarloSection6, EstimatorsThatCannotRunAreRefused) {
 // The issue-8 criterion on both SPEC §6 problems, shortened to 30 scans:
 // over 100 runs with the truth drawn from the prior (the case where the
 // bound is strict), every quantity's RMSE within 20% of the bound of the
-// same model, and the NEES within 35% of 1. A ratio over n runs has a
+// same model, and every quantity's NEES inside the 95% interval of the mean
+// of 100 χ²(1) variables, χ²(100)/100, taken jointly over the 26
+// quantities tested (Šidák: each at 1 - 0.95^(1/26), [0.62, 1.50]): with
+// the per-quantity interval (NeesInterval: [0.742, 1.296]) one of 26
+// quantities of a consistent estimator would fall outside in 1 - 0.95^26 =
+// 74% of studies. A ratio over n runs has a
 // sampling std of ~1/sqrt(2n) = 7%, so 20% is ~3 of them (and the runs are
 // seeded: the outcome is fixed; measured 0.85-1.19 and NEES 0.76-1.33
-// here, the full problems over 500 runs in README). With the common clock
+// here, 1.29 and 1.33 the gross ranges of chen2012_async, the only ones
+// beyond the per-quantity interval; the full problems over 500 runs in
+// README). With the common clock
 // offset estimated instead of held, chen2012_async's single offsets were
 // at 1.3-1.8 (TrajectoryProblem's header).
 TEST(MonteCarloSection6, RmseWithinTwentyPercentOfTheBound) {
@@ -261,11 +269,19 @@ TEST(MonteCarloSection6, RmseWithinTwentyPercentOfTheBound) {
       }
     }
     ASSERT_EQ(e2.size(), 13u) << name;
+    const double per_quantity = 1.0 - std::pow(0.95, 1.0 / 26.0);
+    const boost::math::chi_squared chi2(runs);
+    const std::pair<double, double> interval = {
+        boost::math::quantile(chi2, per_quantity / 2) / runs,
+        boost::math::quantile(boost::math::complement(chi2, per_quantity / 2)) / runs};
+    // The per-quantity 95% interval is NeesInterval's (checked below).
+    ASSERT_LT(interval.first, NeesInterval(runs).first);
     for (const auto& [q, v] : e2) {
       const double ratio = std::sqrt(v / crb2[q]);
       std::printf("%s %-30s RMSE/CRB %.3f NEES %.3f\n", name, q.c_str(), ratio, nees[q]);
       EXPECT_NEAR(ratio, 1.0, 0.2) << name << " " << q;
-      EXPECT_NEAR(nees[q], 1.0, 0.35) << name << " " << q;
+      EXPECT_GE(nees[q], interval.first) << name << " " << q;
+      EXPECT_LE(nees[q], interval.second) << name << " " << q;
     }
   }
 }
