@@ -39,6 +39,22 @@ ModelKind ParseModel(const std::string& s) {
   throw InputError("--model: expected rotation or abcm, got \"" + s + "\"");
 }
 
+ModelKind ParseAbcmLinearization(ModelKind model, const std::string& s) {
+  if (s != "estimate" && s != "zero")
+    throw InputError("--abcm_linearization: expected estimate or zero, got \"" + s + "\"");
+  if (model == ModelKind::kRotation) return model;
+  return s == "zero" ? ModelKind::kAbcmAboutZero : ModelKind::kAbcm;
+}
+
+const char* AbcmLinearizationName(ModelKind m) {
+  switch (m) {
+    case ModelKind::kRotation: return "";
+    case ModelKind::kAbcm: return "estimate";
+    case ModelKind::kAbcmAboutZero: return "zero";
+  }
+  return "";
+}
+
 const char* LossName(LossKind l) {
   switch (l) {
     case LossKind::kNone: return "none";
@@ -76,6 +92,7 @@ ceres::Problem::Options ProblemOptions() {
 template <typename F>
 auto WithModel(ModelKind kind, F&& f) {
   if (kind == ModelKind::kRotation) return f(RotationModel{});
+  if (kind == ModelKind::kAbcmAboutZero) return f(AbcmAboutZeroModel{});
   return f(AbcmModel{});
 }
 
@@ -83,6 +100,7 @@ auto WithModel(ModelKind kind, F&& f) {
 template <typename F>
 auto WithAnalyticModel(ModelKind kind, F&& f) {
   if (kind == ModelKind::kRotation) return f(RotationAnalytic{});
+  if (kind == ModelKind::kAbcmAboutZero) return f(AbcmAboutZeroAnalytic{});
   return f(AbcmAnalytic{});
 }
 
@@ -373,7 +391,7 @@ std::vector<double*> BatchProblem::BiasBlocks(const std::vector<int>& radars) {
 }
 
 bool BatchProblem::Usable(const PlotGeometry& g) const {
-  if (options_.model != ModelKind::kAbcm) return true;
+  if (!IsAbcm(options_.model)) return true;
   // The model's rule (model/measurement.h, as the filters apply it): the
   // elevation in the frame the ABCM works in (platform frame of the
   // reported attitude), from the measured point, and not singular.
@@ -399,7 +417,7 @@ BatchProblem::FlatGroups BatchProblem::FlatUsableGroups() {
 }
 
 std::vector<int> BatchProblem::UsableMembers(const PlotGroup& group) {
-  if (options_.model != ModelKind::kAbcm) return group.members;
+  if (!IsAbcm(options_.model)) return group.members;
   std::vector<int> usable;
   for (int m : group.members) {
     if (!Usable(data_.plots[m])) {

@@ -74,13 +74,23 @@ namespace radreg {
 
 // kTrajectory: ML with each target's trajectory in time (batch/trajectory_problem.h).
 enum class Formulation { kMl, kPairwise, kTrajectory };
-enum class ModelKind { kRotation, kAbcm };
+// kAbcm: the ABCM with its conversion linearised about the current
+// estimate (exact at the fixed point, docs/abcm.md); kAbcmAboutZero: the
+// paper's conversion about zero attitude bias (its first-order error
+// stays in the estimate; --abcm_linearization zero). The filters' ABCM is
+// always the paper's (filters/registration_models.h).
+enum class ModelKind { kRotation, kAbcm, kAbcmAboutZero };
+inline bool IsAbcm(ModelKind m) { return m != ModelKind::kRotation; }
 enum class LossKind { kNone, kHuber, kCauchy };
 
 const char* FormulationName(Formulation f);
 const char* ModelName(ModelKind m);
 Formulation ParseFormulation(const std::string& s);  // throws UsageError-free InputError
 ModelKind ParseModel(const std::string& s);
+// "estimate" or "zero": where the ABCM's conversion is linearised; with
+// model "abcm" they give kAbcm and kAbcmAboutZero.
+ModelKind ParseAbcmLinearization(ModelKind model, const std::string& s);
+const char* AbcmLinearizationName(ModelKind m);  // "estimate", "zero" or "" (rotation)
 const char* LossName(LossKind l);
 LossKind ParseLoss(const std::string& s);
 

@@ -7,6 +7,7 @@
 #include <glog/logging.h>
 
 #include "batch/information.h"
+#include "batch/model_error.h"
 #include "batch/trajectory_problem.h"
 #include "model/angles.h"
 
@@ -142,6 +143,11 @@ BiasInformation RunTrajectory(const CalibrationData& data, const Sensors& sensor
   res->biases = tp.biases();
   res->time_offsets_s = tp.time_offsets();
   res->space = ParameterSpace::Free(data.radar_ids, tp.fixed(), tp.time_offset_free());
+  if (IsAbcm(options.model) && res->solved) {
+    ModelError e;
+    e.shift_note = "not computed for the trajectory formulation";
+    res->model_error = e;
+  }
   return tp.Information();
 }
 
@@ -224,6 +230,22 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
 
   res.space = ParameterSpace::Free(data.radar_ids, bp.fixed());
   FinishResult(data, ComputeBiasInformation(bp), &res);
+  if (IsAbcm(options.model) && solve && res.multi_radar_groups > 0) {
+    res.model_error = ComputeAbcmModelError(bp, sensors, res.space, res.posterior);
+    const ModelError& e = *res.model_error;
+    if (e.shift_computed && e.max_shift_sigma > kModelErrorWarningSigma) {
+      char buf[600];
+      std::snprintf(buf, sizeof buf,
+                    "ABCM model error: one Gauss-Newton step of the exact rotation model from the ABCM "
+                    "solution moves %s by %.2fσ (> %.1fσ; plots: max %.2fσ, RMS %.2fσ): the reported std "
+                    "does not cover the ABCM's approximation error (use --model rotation%s)",
+                    res.space.names[e.max_shift_parameter].c_str(), e.shift_sigma[e.max_shift_parameter],
+                    kModelErrorWarningSigma, e.max_sigma, e.rms_sigma,
+                    options.model == ModelKind::kAbcmAboutZero ? " or --abcm_linearization estimate" : "");
+      res.warnings.push_back(buf);
+      LOG(WARNING) << buf;
+    }
+  }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

@@ -14,6 +14,7 @@
 
 #include "batch/batch_problem.h"
 #include "batch/covariance.h"
+#include "batch/model_error.h"
 #include "batch/observability.h"
 #include "batch/parameter_space.h"
 #include "batch/plot_geometry.h"
@@ -73,6 +74,9 @@ struct CalibrationResult {
   std::vector<DeterminedBy> determined_by;  // per free parameter
   std::vector<RadarCoverage> coverage;
   std::vector<std::string> warnings;
+  // ABCM calibrations (solved): the model error at the solution
+  // (batch/model_error.h); the trajectory formulation has only its note.
+  std::optional<ModelError> model_error;
 
   // Formulation::kTrajectory only (batch/trajectory_problem.h).
   struct TrajectorySummary {

@@ -220,6 +220,8 @@ NormalEquations MlNormalEquations::AccumulateModel(double const* const* bias, bo
 NormalEquations MlNormalEquations::Accumulate(double const* const* slot_biases, bool jacobians,
                                               bool at_anchors) const {
   if (model_ == ModelKind::kRotation) return AccumulateModel<RotationAnalytic>(slot_biases, jacobians, at_anchors);
+  if (model_ == ModelKind::kAbcmAboutZero)
+    return AccumulateModel<AbcmAboutZeroAnalytic>(slot_biases, jacobians, at_anchors);
   return AccumulateModel<AbcmAnalytic>(slot_biases, jacobians, at_anchors);
 }
 

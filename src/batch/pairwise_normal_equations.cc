@@ -237,8 +237,9 @@ NormalEquations PairwiseNormalEquations::Accumulate(double const* const* slot_bi
   for (int s = 0; s < slots; ++s) std::copy(slot_biases[s], slot_biases[s] + kNumBiases, at.begin() + kNumBiases * s);
   const std::lock_guard<std::mutex> lock(kept_mutex_);
   if (at != kept_at_) {
-    kept_ = model_ == ModelKind::kRotation ? AccumulateModel<RotationAnalytic>(slot_biases, true)
-                                           : AccumulateModel<AbcmAnalytic>(slot_biases, true);
+    kept_ = model_ == ModelKind::kRotation        ? AccumulateModel<RotationAnalytic>(slot_biases, true)
+            : model_ == ModelKind::kAbcmAboutZero ? AccumulateModel<AbcmAboutZeroAnalytic>(slot_biases, true)
+                                                  : AccumulateModel<AbcmAnalytic>(slot_biases, true);
     kept_at_ = std::move(at);
   }
   return kept_;

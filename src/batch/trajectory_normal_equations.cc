@@ -127,6 +127,10 @@ void TrajectoryNormalEquations::AddTarget(const std::vector<int>& plots, const E
       plot_costs_.emplace_back(
           new ceres::AutoDiffCostFunction<TrajectoryPlotMeasurement<RotationModel>, 3, kNumBiases, 1, 3>(
               new TrajectoryPlotMeasurement<RotationModel>(g, track, frame_, anchor_enu)));
+    } else if (model_ == ModelKind::kAbcmAboutZero) {
+      plot_costs_.emplace_back(
+          new ceres::AutoDiffCostFunction<TrajectoryPlotMeasurement<AbcmAboutZeroModel>, 3, kNumBiases, 1, 3>(
+              new TrajectoryPlotMeasurement<AbcmAboutZeroModel>(g, track, frame_, anchor_enu)));
     } else {
       plot_costs_.emplace_back(new ceres::AutoDiffCostFunction<TrajectoryPlotMeasurement<AbcmModel>, 3, kNumBiases, 1, 3>(
           new TrajectoryPlotMeasurement<AbcmModel>(g, track, frame_, anchor_enu)));

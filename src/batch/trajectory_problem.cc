@@ -21,6 +21,7 @@ namespace {
 template <typename F>
 auto WithModel(ModelKind kind, F&& f) {
   if (kind == ModelKind::kRotation) return f(RotationModel{});
+  if (kind == ModelKind::kAbcmAboutZero) return f(AbcmAboutZeroModel{});
   return f(AbcmModel{});
 }
 
@@ -181,7 +182,7 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
   const double abcm_limit = DegToRad(options.abcm_max_elevation_deg);
   for (size_t i = 0; i < data.plots.size(); ++i) {
     const PlotGeometry& g = data.plots[i];
-    if (options.model == ModelKind::kAbcm && !AbcmUsable(g.abcm, abcm_limit)) {
+    if (IsAbcm(options.model) && !AbcmUsable(g.abcm, abcm_limit)) {
       ++plots_excluded_abcm_;
       continue;
     }

@@ -49,6 +49,10 @@ DEFINE_string(loss, "none", "Robust loss on the data residuals: none, huber or c
 DEFINE_double(loss_scale, 3.0,
               "Scale of the robust loss in whitened units: a plot (ML) or pair (pairwise) whose "
               "whitened residual norm exceeds it is down-weighted and listed in the report.");
+DEFINE_string(abcm_linearization, "estimate",
+              "--model abcm: where the ABCM's attitude conversion is linearised: estimate (about the current "
+              "estimate, iterated to the fixed point: exact there) or zero (the paper's, about zero attitude "
+              "bias: its first-order error stays in the estimate; the report's model_error measures it).");
 DEFINE_double(abcm_max_elevation_deg, radreg::kDefaultAbcmMaxElevationDeg,
               "ABCM only: plots above this elevation are excluded (the ABCM fails near the zenith) "
               "and counted in the report.");
@@ -182,7 +186,7 @@ CalibrateOptions FromFlags(bool observe) {
   o.rectified_path = FLAGS_rectified;
   o.reference_path = FLAGS_reference;
   try {
-    o.batch.model = ParseModel(FLAGS_model);
+    o.batch.model = ParseAbcmLinearization(ParseModel(FLAGS_model), FLAGS_abcm_linearization);
     o.batch.formulation = ParseFormulation(FLAGS_formulation);
     o.batch.loss = ParseLoss(FLAGS_loss);
   } catch (const InputError& e) {

@@ -35,6 +35,7 @@ DEFINE_bool(truth_from_prior, false,
 DEFINE_string(estimators, "",
               "montecarlo: comma-separated estimators (default: all nine of SPEC §5.7; on a problem with "
               "SPEC §6 features, batch-ml-trajectory alone).");
+DECLARE_string(abcm_linearization);  // cli/calibrate.cc
 DEFINE_string(filter_geometry, "measured",
               "montecarlo: the filters' sensitivities at the measured plots (as the paper) or at the "
               "fused target position (radreg's corrected filters): measured | fused.");
@@ -105,6 +106,7 @@ int RunMonteCarlo(int argc, char** argv) {
   o.estimators = SplitCommas(FLAGS_estimators);
   o.threads = FLAGS_threads;
   o.filter_geometry = FLAGS_filter_geometry;
+  o.abcm_linearization = FLAGS_abcm_linearization;
   o.Check();
   const Problem problem = ReadProblem(o.problem_path);
   const double seconds = ComputeMonteCarloRuns(problem, o, std::cerr);

@@ -146,10 +146,10 @@ std::unique_ptr<RegistrationFilter> MakeFilter(const FilterOptions& options, con
   const GeometryKind g = options.geometry;
   if (t.unscented) {
     if (t.model == ModelKind::kAbcm)
-      return std::make_unique<UnscentedRegistration<AbcmModel>>(layout, options.sigma_points, g);
+      return std::make_unique<UnscentedRegistration<AbcmAboutZeroModel>>(layout, options.sigma_points, g);
     return std::make_unique<UnscentedRegistration<RotationModel>>(layout, options.sigma_points, g);
   }
-  if (t.model == ModelKind::kAbcm) return std::make_unique<LinearizedRegistration<AbcmModel>>(layout, g);
+  if (t.model == ModelKind::kAbcm) return std::make_unique<LinearizedRegistration<AbcmAboutZeroModel>>(layout, g);
   return std::make_unique<LinearizedRegistration<RotationModel>>(layout, g);
 }
 

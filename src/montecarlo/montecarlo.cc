@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -38,6 +39,15 @@
 #include "sim/simulator.h"
 
 namespace radreg {
+namespace {
+
+// Run-file rows of the ABCM's model error (not quantities; see BatchRows).
+constexpr const char* kModelErrorShiftRow = "model_error.max_shift_sigma";
+constexpr const char* kModelErrorWarnedRow = "model_error.warned";
+constexpr const char* kModelErrorPlotRow = "model_error.plot_max_sigma";
+
+}  // namespace
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -220,9 +230,19 @@ void BatchRows(const std::string& estimator, Formulation f, ModelKind m, const R
     QuantityRows(estimator, k, c, res.biases,
                  [&](Quantity q, int r) { return QuantityStd(q, r, c.full.mean_range_m[r], res.space, res.posterior); },
                  rows);
-    const Eigen::Vector3d e = m == ModelKind::kRotation ? FusedError<RotationModel>(c, k, res.biases)
-                                                        : FusedError<AbcmModel>(c, k, res.biases);
+    const Eigen::Vector3d e = m == ModelKind::kRotation        ? FusedError<RotationModel>(c, k, res.biases)
+                              : m == ModelKind::kAbcmAboutZero ? FusedError<AbcmAboutZeroModel>(c, k, res.biases)
+                                                               : FusedError<AbcmModel>(c, k, res.biases);
     AddFused(estimator, k, e, "fused", rows);
+    if (k == c.checkpoints.back() && res.model_error && res.model_error->shift_computed) {
+      // The ABCM's model error at the final solution (batch/model_error.h):
+      // not quantities, summarised apart in summary.md.
+      const ModelError& me = *res.model_error;
+      rows->push_back({estimator, k, kModelErrorShiftRow, me.max_shift_sigma, -1.0});
+      rows->push_back({estimator, k, kModelErrorWarnedRow, me.max_shift_sigma > kModelErrorWarningSigma ? 1.0 : 0.0,
+                       -1.0});
+      rows->push_back({estimator, k, kModelErrorPlotRow, me.max_sigma, -1.0});
+    }
   }
 }
 
@@ -266,7 +286,8 @@ void FilterRows(FilterMethod method, const std::string& geometry, const RunConte
         rows->push_back({name, k, pname, value - QuantityValue(q, truth[r], rbar), s});
       }
     }
-    const Eigen::Vector3d e = abcm ? FusedError<AbcmModel>(c, k, est) : FusedError<RotationModel>(c, k, est);
+    // The filters' ABCM is the paper's, about zero.
+    const Eigen::Vector3d e = abcm ? FusedError<AbcmAboutZeroModel>(c, k, est) : FusedError<RotationModel>(c, k, est);
     AddFused(name, k, e, "fused", rows);
   }
 }
@@ -406,7 +427,7 @@ std::string RunFileName(int run) {
 }
 
 json StudyJson(const Problem& problem, const MonteCarloOptions& o, const std::vector<std::string>& radars) {
-  return {{"problem", problem.name},
+  json j = {{"problem", problem.name},
           {"seed", std::to_string(problem.seed)},
           {"scans", problem.scans},
           {"scan_interval_s", problem.scan_interval_s},
@@ -415,6 +436,9 @@ json StudyJson(const Problem& problem, const MonteCarloOptions& o, const std::ve
           {"filter_geometry", o.filter_geometry},
           {"estimators", o.estimators.empty() ? AllEstimators() : o.estimators},
           {"radars", radars}};
+  // Only when not the default, so that default studies keep their study.json.
+  if (o.abcm_linearization != "estimate") j["abcm_linearization"] = o.abcm_linearization;
+  return j;
 }
 
 // SPEC §6 problems: the estimators run, those skipped, the checkpoints.
@@ -478,6 +502,8 @@ void MonteCarloOptions::Check() const {
   if (threads < 1) throw UsageError("--threads must be >= 1");
   if (!GeometryFromName(filter_geometry))
     throw UsageError("--filter_geometry must be measured or fused, got \"" + filter_geometry + "\"");
+  if (abcm_linearization != "estimate" && abcm_linearization != "zero")
+    throw UsageError("--abcm_linearization must be estimate or zero, got \"" + abcm_linearization + "\"");
   for (const std::string& e : estimators)
     if (e != kTrajectoryEstimator && std::find(AllEstimators().begin(), AllEstimators().end(), e) == AllEstimators().end())
       throw UsageError("--estimators: unknown estimator \"" + e + "\"");
@@ -513,7 +539,8 @@ std::vector<RunRow> MonteCarloRun(const Problem& problem_in, int run, const Mont
   std::vector<RunRow> rows;
   BoundRows(c, exact, &rows);
   const Formulation forms[2] = {Formulation::kMl, Formulation::kPairwise};
-  const ModelKind models[2] = {ModelKind::kRotation, ModelKind::kAbcm};
+  const ModelKind models[2] = {ModelKind::kRotation,
+                               ParseAbcmLinearization(ModelKind::kAbcm, options.abcm_linearization)};
   for (Formulation f : forms)
     for (ModelKind m : models) {
       const std::string name = std::string("batch-") + FormulationName(f) + "-" + ModelName(m);
@@ -610,6 +637,7 @@ namespace {
 struct Accumulator {
   double sum_sq = 0, sum = 0, nees_sum = 0;
   int n = 0, nees_n = 0;
+  double max = -std::numeric_limits<double>::infinity();
 };
 
 struct Study {
@@ -670,6 +698,7 @@ void SummarizeMonteCarlo(const std::vector<std::string>& shard_dirs, const std::
       }
       a.sum_sq += err * err;
       a.sum += err;
+      a.max = std::max(a.max, err);
       ++a.n;
       if (sd > 0) a.nees_sum += (err / sd) * (err / sd), ++a.nees_n;
     }
@@ -794,6 +823,30 @@ void SummarizeMonteCarlo(const std::vector<std::string>& shard_dirs, const std::
   if (section6) {
     WriteFileAtomically(out_dir + "/summary.md", [&](std::ostream& os) { os << md.str(); });
     return;
+  }
+  {
+    // The ABCM's model error at each run's final solution (batch/model_error.h).
+    std::ostringstream me;
+    for (const std::string& e : estimators) {
+      const Accumulator* shift = stats(e, last_scan, kModelErrorShiftRow);
+      const Accumulator* warned = stats(e, last_scan, kModelErrorWarnedRow);
+      const Accumulator* plot = stats(e, last_scan, kModelErrorPlotRow);
+      if (!shift || !warned || !plot) continue;
+      std::snprintf(buf, sizeof buf, "| %s | %d of %d (%.0f%%) | %.3g | %.3g | %.3g |\n", e.c_str(),
+                    static_cast<int>(std::lround(warned->sum)), warned->n, 100.0 * warned->sum / warned->n,
+                    shift->sum / shift->n, shift->max, plot->max);
+      me << buf;
+    }
+    if (!me.str().empty()) {
+      std::snprintf(buf, sizeof buf,
+                    "\n## The ABCM's model error\n\nAt each run's final solution: the shift one Gauss-Newton step of "
+                    "the exact rotation model would make, in the ABCM's reported std (largest over the free "
+                    "parameters; a run is warned above %.1fσ), and the largest per-plot gap between the exact "
+                    "model and the ABCM, in noise σ.\n\n",
+                    kModelErrorWarningSigma);
+      md << buf << "| estimator | runs warned | mean max shift (σ) | max shift (σ) | max plot gap (σ) |\n"
+         << "|---|---|---|---|---|\n" << me.str();
+    }
   }
   md << "\n## The paper's statements\n\n";
   auto rmse_of = [&](const std::string& e, const std::string& p) {

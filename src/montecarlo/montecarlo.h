@@ -97,6 +97,9 @@ struct MonteCarloOptions {
   // eqs. 6a/16, the faithful reproduction) or "fused" (radreg's corrected
   // filters, filters/filter_runner.h).
   std::string filter_geometry = "measured";
+  // The batch ABCM estimators' conversion: "estimate" (the batch's default,
+  // linearised about the current estimate) or "zero" (the paper's).
+  std::string abcm_linearization = "estimate";
   bool progress = true;                 // a progress bar on stderr
 
   void Check() const;  // UsageError

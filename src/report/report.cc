@@ -99,6 +99,7 @@ std::string FormatValue(double v, int bias) {
 json ReportToJson(const CalibrationResult& r, const ReportContext& c) {
   json j;
   j["model"] = ModelName(r.options.model);
+  if (IsAbcm(r.options.model)) j["abcm_linearization"] = AbcmLinearizationName(r.options.model);
   j["formulation"] = FormulationName(r.options.formulation);
   j["plots"] = c.plots_path;
   j["sensors"] = c.sensors_path;
@@ -232,6 +233,31 @@ json ReportToJson(const CalibrationResult& r, const ReportContext& c) {
                                 {"range_mean_m", v.range_mean_m}};
   }
   j["coverage"] = cov_json;
+  if (r.model_error) {
+    const ModelError& e = *r.model_error;
+    json me;
+    me["plots"] = e.plots;
+    me["plot_max_sigma"] = e.max_sigma;
+    me["plot_rms_sigma"] = e.rms_sigma;
+    me["plot_note"] =
+        "|exact rotation model's prediction - measurement| for the ABCM's position of each plot at the "
+        "solution, whitened by the plot's noise sigma";
+    if (e.shift_computed) {
+      json shift;
+      for (int i = 0; i < r.space.size(); ++i)
+        shift[r.space.names[i]] = e.shift_determined[i] ? json(e.shift_sigma[i]) : json(nullptr);
+      me["shift_sigma"] = shift;
+      me["max_shift_sigma"] = e.max_shift_sigma;
+      me["max_shift_parameter"] = e.max_shift_parameter >= 0 ? json(r.space.names[e.max_shift_parameter]) : json(nullptr);
+      me["shift_note"] =
+          "one Gauss-Newton step of the exact rotation model from the ABCM solution, in the ABCM's reported "
+          "std; a warning above " + Fmt("%.1f", kModelErrorWarningSigma) + " sigma";
+    } else {
+      me["shift_sigma"] = nullptr;
+      me["shift_note"] = e.shift_note;
+    }
+    j["model_error"] = me;
+  }
   j["warnings"] = r.warnings;
   if (c.data_checks) {
     const ValidationReport& v = *c.data_checks;
@@ -275,6 +301,8 @@ std::string FormatReportTable(const CalibrationResult& r, const ReportContext& c
         o << line;
         if (s && *s > 0) o << Fmt(" %+8.2f", (v - *t) / *s);
       }
+      if (r.model_error && r.model_error->shift_computed && i >= 0 && r.model_error->shift_determined[i])
+        o << Fmt("  model shift %+.2fσ", r.model_error->shift_sigma[i]);
       o << "\n";
     }
     const int i = r.space.Find(k, kTimeOffset);
@@ -302,6 +330,19 @@ std::string FormatReportTable(const CalibrationResult& r, const ReportContext& c
                   s ? (gross ? Fmt("%.3f", *s) : Fmt("%.5f", *s)).c_str() : "undetermined");
     o << line;
     if (gross) o << Fmt("  at r̄ = %.0f m", *d.at_range_m);
+    o << "\n";
+  }
+  if (r.model_error) {
+    const ModelError& e = *r.model_error;
+    o << "ABCM model error at the solution (" << AbcmLinearizationName(r.options.model) << " linearisation): "
+      << e.plots << " plots, exact model vs ABCM max " << Fmt("%.3g", e.max_sigma) << "σ, RMS "
+      << Fmt("%.3g", e.rms_sigma) << "σ";
+    if (e.shift_computed && e.max_shift_parameter >= 0) {
+      o << "; exact-model shift max " << Fmt("%.3g", e.max_shift_sigma) << "σ ("
+        << r.space.names[e.max_shift_parameter] << ")";
+    } else if (!e.shift_computed) {
+      o << "; shift " << e.shift_note;
+    }
     o << "\n";
   }
   return o.str();
@@ -354,7 +395,9 @@ void WriteRectifiedPlots(const std::string& path, const PlotLog& log, const Cali
       const double* b = r.biases[g.radar].data();
       const Eigen::Vector3d x_enu = r.options.model == ModelKind::kRotation
                                         ? RotationModel::EnuFromPlot<double>(g, b)
-                                        : AbcmModel::EnuFromPlot<double>(g, b);
+                                        : r.options.model == ModelKind::kAbcmAboutZero
+                                              ? AbcmAboutZeroModel::EnuFromPlot<double>(g, b)
+                                              : AbcmModel::EnuFromPlot<double>(g, b);
       const Polar<double> q = PolarFromCartesian(x_enu);
       const Eigen::Vector3d x = g.radar_ecef + g.ecef_from_enu * x_enu;
       os << FormatDouble(p.time_s) << "," << data.radar_ids[g.radar] << "," << log.target_ids[p.target]

@@ -9,8 +9,9 @@
 //    (residuals/attitude_rotation.h: EnuFromPlatformBiased with a Jet),
 //    cached per radar and iteration for a stabilised platform;
 //  - the polar <-> Cartesian partials of eq. 6a at the point itself;
-//  - the ABCM's equivalent errors (eqs. 4-5) differentiated by
-//    AbcmEquivalentErrorsAt with a Jet (they are linear in the biases).
+//  - the ABCM's equivalent errors (eqs. 4-5, AbcmEquivalentErrorsAt)
+//    differentiated by hand (AbcmEquivalentErrorGradients), linear in the
+//    conversion's small rotation w.
 // tests/residuals/analytic_models_test.cc checks every Jacobian against
 // Ceres' automatic differentiation of the templated model (plot_models.h)
 // on stabilised and swaying platforms.
@@ -88,26 +89,20 @@ inline Eigen::Matrix3d PolarGradient(const Eigen::Vector3d& p, double* range) {
 
 // The derivatives of the ABCM's equivalent errors (Δθ_c, Δε_c) of
 // AbcmEquivalentErrorsAt with respect to the point (columns 0-2) and the
-// attitude biases (3-5), by hand (the Jet<6> evaluation they replace was a
-// fifth of a Monte Carlo's time). With w the attitude biases (or J(a) times
-// them, unstabilised), ρ² = max(x² + y², f² r²), f = kAbcmSingularHorizontalFraction,
-// n = y z w2 − x z w1, m = x w2 + y w1:
+// small rotation w (3-5), by hand (the Jet<6> evaluation they replace was a
+// fifth of a Monte Carlo's time). With ρ² = max(x² + y², f² r²),
+// f = kAbcmSingularHorizontalFraction, n = y z w2 − x z w1, m = x w2 + y w1:
 //   Δθ_c = −w0 + n / ρ²,   Δε_c = −m / ρ,
 //   ∂Δθ_c/∂p = ∂n/∂p / ρ² − n ∂ρ²/∂p / ρ⁴,   ∂Δε_c/∂p = −∂m/∂p / ρ + m ∂ρ²/∂p / (2 ρ³),
 //   ∂n/∂p = (−z w1, z w2, y w2 − x w1),   ∂m/∂p = (w2, w1, 0),
 //   ∂ρ²/∂p = 2 (x, y, 0), or 2 f² (x, y, z) where the floor holds;
-//   ∂(Δθ_c, Δε_c)/∂w = [−1, −x z / ρ², y z / ρ²; 0, −y / ρ, −x / ρ], times J(a).
-// Checked against automatic differentiation of the model in
+//   ∂(Δθ_c, Δε_c)/∂w = [−1, −x z / ρ², y z / ρ²; 0, −y / ρ, −x / ρ]
+// (times ∂w/∂β_att, AbcmAnalyticOf::Conversion, for the biases). Checked
+// against automatic differentiation of the model in
 // tests/residuals/analytic_models_test.cc.
-inline void AbcmEquivalentErrorGradients(const Eigen::Vector3d& point, const AbcmFrame& f, const double* bias,
+inline void AbcmEquivalentErrorGradients(const Eigen::Vector3d& point, const double* w,
                                          Eigen::Matrix<double, 2, 6>* d) {
-  // w1, w2 as AbcmEquivalentErrorsAt forms them (w0 enters Δθ_c linearly).
-  double w1 = bias[kPitch], w2 = bias[kRoll];
-  if (!f.stabilized) {
-    const Eigen::Matrix3d& j = f.attitude_jacobian;
-    w1 = j(1, 0) * bias[kYaw] + j(1, 1) * bias[kPitch] + j(1, 2) * bias[kRoll];
-    w2 = j(2, 0) * bias[kYaw] + j(2, 1) * bias[kPitch] + j(2, 2) * bias[kRoll];
-  }
+  const double w1 = w[1], w2 = w[2];  // w0 enters Δθ_c linearly
   const double x = point.x(), y = point.y(), z = point.z();
   const double k2 = kAbcmSingularHorizontalFraction * kAbcmSingularHorizontalFraction;
   const double h2 = x * x + y * y;
@@ -123,28 +118,7 @@ inline void AbcmEquivalentErrorGradients(const Eigen::Vector3d& point, const Abc
   const Eigen::Vector3d dm(w2, w1, 0.0);
   d->block<1, 3>(0, 0) = (dn / rho2 - n * d_rho2 / (rho2 * rho2)).transpose();
   d->block<1, 3>(1, 0) = (-dm / rho + m * d_rho2 / (2.0 * rho2 * rho)).transpose();
-  Eigen::Matrix<double, 2, 3> dw;
-  dw << -1.0, -x * z / rho2, y * z / rho2, 0.0, -y / rho, -x / rho;
-  if (f.stabilized) {
-    d->rightCols<3>() = dw;
-  } else {
-    d->rightCols<3>().noalias() = dw * f.attitude_jacobian;
-  }
-}
-
-// The equivalent errors' derivatives with respect to the attitude biases
-// only, at the measured point (eq. 6).
-inline Eigen::Matrix<double, 2, 3> AbcmMeasuredEquivalentErrorGradient(const AbcmFrame& f, const double* bias) {
-  using J3 = ceres::Jet<double, 3>;
-  J3 b[kNumBiases];
-  for (int i = 0; i < kNumBiases; ++i) b[i] = J3(bias[i]);
-  b[kYaw].v[0] = b[kPitch].v[1] = b[kRoll].v[2] = 1.0;
-  J3 d_az, d_el;
-  AbcmEquivalentErrors(f, b, &d_az, &d_el);
-  Eigen::Matrix<double, 2, 3> d;
-  d.row(0) = d_az.v.transpose();
-  d.row(1) = d_el.v.transpose();
-  return d;
+  d->rightCols<3>() << -1.0, -x * z / rho2, y * z / rho2, 0.0, -y / rho, -x / rho;
 }
 
 // ∂(measurement)/∂(biases) of MeasureFromPlatform's offset biases (range,
@@ -219,68 +193,101 @@ struct RotationAnalytic {
   }
 };
 
-struct AbcmAnalytic {
-  using Reference = AbcmModel;
+// The ABCM (AbcmModelOf, plot_models.h) with the conversion linearised
+// about the current estimate (AbcmAnalytic) or about zero
+// (AbcmAboutZeroAnalytic). About the estimate the conversion's frame is
+// F = T(a + β_att) and its Jacobian J(a + β_att) (from `cached`, the radar's
+// rotation at β, for a stabilised platform) and w = 0 at β itself.
+template <AbcmLinearization kKind>
+struct AbcmAnalyticOf {
+  using Reference = AbcmModelOf<kKind>;
   static constexpr const char* kName = "abcm";
 
-  // The inverse ABCM (EnuFromMeasurementAbcm, eq. 6): x_enu = T(a) p,
-  //   p = eq. 6a at (r_m - Δr - kr r_m, θ_m - Δθ - Δθ_c, ε_m - Δε - Δε_c),
-  // the equivalent errors linear in β_att at the measured point.
+  // The conversion at β and ∂w/∂β_att.
+  static AbcmConversion<double> Conversion(const ReportedAttitude& attitude, const AbcmFrame& f, const double* bias,
+                                           const AttitudeRotation* cached, Eigen::Matrix3d* dw) {
+    if constexpr (kKind == AbcmLinearization::kAboutZero) {
+      *dw = f.stabilized ? Eigen::Matrix3d::Identity() : f.attitude_jacobian;
+      return AbcmAboutZero(f, bias);
+    } else {
+      AttitudeRotation scratch;
+      const AttitudeRotation& rot = PlotRotation(attitude, bias, cached, &scratch);
+      *dw = AttitudeBiasJacobianFrom(rot.t, rot.dt);
+      return AbcmAboutEstimate(bias, rot.t, *dw);
+    }
+  }
+
+  // The inverse ABCM (EnuFromMeasurementAbcmWith, eq. 6): x_enu = F p,
+  //   p = eq. 6a at (r, θ_m - Δθ - Δθ_c, ε_m - Δε - Δε_c),
+  // r = r_m - Δr - kr r_m about zero, (r_m - Δr) / (1 + kr) about the
+  // estimate; the equivalent errors linear in w at the measured point
+  // (about zero) or at p itself (about the estimate, where w = 0).
   template <class Plot>
-  static Eigen::Vector3d EnuFromPlot(const Plot& g, const double* bias, const AttitudeRotation* /*cached*/,
+  static Eigen::Vector3d EnuFromPlot(const Plot& g, const double* bias, const AttitudeRotation* cached,
                                      BiasJacobian* d) {
-    const Eigen::Vector3d x_enu = EnuFromMeasurementAbcm(g.measured, bias, g.abcm);
+    const AbcmFrame& f = g.abcm;
+    Eigen::Matrix3d dw;
+    const AbcmConversion<double> c = Conversion(g.attitude, f, bias, cached, &dw);
+    const Eigen::Vector3d x_enu = EnuFromMeasurementAbcmWith(g.measured, bias, f, c, kKind);
     if (d != nullptr) {
-      const AbcmFrame& f = g.abcm;
-      const Eigen::Vector3d p = f.stabilized ? x_enu : Eigen::Vector3d(f.enu_from_reported.transpose() * x_enu);
-      const Eigen::Matrix<double, 2, 3> dc = analytic_internal::AbcmMeasuredEquivalentErrorGradient(f, bias);
+      const Eigen::Vector3d p = c.identity ? x_enu : Eigen::Vector3d(c.enu_from_frame.transpose() * x_enu);
+      constexpr bool kZero = kKind == AbcmLinearization::kAboutZero;
+      Eigen::Matrix<double, 2, 6> de;
+      analytic_internal::AbcmEquivalentErrorGradients(kZero ? f.x_measured : p, c.w, &de);
+      const Eigen::Matrix<double, 2, 3> dc = de.rightCols<3>() * dw;
       Eigen::Vector3d d_az, d_el;
       analytic_internal::PolarTangents(p, &d_az, &d_el);
       const Eigen::Vector3d unit = p / p.norm();
+      const double gain = 1.0 + bias[kRangeGain];
       BiasJacobian dp;
-      dp.col(kRange) = -unit;
-      dp.col(kRangeGain) = -f.range_measured * unit;
+      dp.col(kRange) = kZero ? Eigen::Vector3d(-unit) : Eigen::Vector3d(-unit / gain);
+      dp.col(kRangeGain) = kZero ? Eigen::Vector3d(-f.range_measured * unit) : Eigen::Vector3d(-p / gain);
       dp.col(kAzimuth) = -d_az;
       dp.col(kElevation) = -d_el;
       for (int k = 0; k < 3; ++k) dp.col(kYaw + k) = -d_az * dc(0, k) - d_el * dc(1, k);
-      if (f.stabilized) {
+      if (c.identity) {
         *d = dp;
       } else {
-        d->noalias() = f.enu_from_reported * dp;
+        d->noalias() = c.enu_from_frame * dp;
       }
     }
     return x_enu;
   }
 
-  // The forward ABCM at the target (MeasureFromEnuAbcmAtTarget, eqs. 3-5):
-  // p = T(a)ᵀ x_enu, (r, θ, ε) = ((1 + kr) |p| + Δr, θ(p) + Δθ + Δθ_c(p),
+  // The forward ABCM at the target (MeasureFromEnuAbcmAtTargetWith, eqs.
+  // 3-5): p = Fᵀ x_enu, (r, θ, ε) = ((1 + kr) |p| + Δr, θ(p) + Δθ + Δθ_c(p),
   // ε(p) + Δε + Δε_c(p)).
   template <class Plot>
   static Polar<double> Predict(const Plot& g, const Eigen::Vector3d& x_enu, const double* bias,
-                               const AttitudeRotation* /*cached*/, Eigen::Matrix3d* dx, BiasJacobian* db) {
-    const Polar<double> predicted = MeasureFromEnuAbcmAtTarget(x_enu, bias, g.abcm);
+                               const AttitudeRotation* cached, Eigen::Matrix3d* dx, BiasJacobian* db) {
+    const AbcmFrame& f = g.abcm;
+    Eigen::Matrix3d dw;
+    const AbcmConversion<double> c = Conversion(g.attitude, f, bias, cached, &dw);
+    const Polar<double> predicted = MeasureFromEnuAbcmAtTargetWith(x_enu, bias, c);
     if (dx != nullptr) {
-      const AbcmFrame& f = g.abcm;
-      const Eigen::Vector3d p = f.stabilized ? x_enu : Eigen::Vector3d(f.enu_from_reported.transpose() * x_enu);
+      const Eigen::Vector3d p = c.identity ? x_enu : Eigen::Vector3d(c.enu_from_frame.transpose() * x_enu);
       double range;
       Eigen::Matrix3d dp = analytic_internal::PolarGradient(p, &range);
       Eigen::Matrix<double, 2, 6> de;
-      analytic_internal::AbcmEquivalentErrorGradients(p, f, bias, &de);
+      analytic_internal::AbcmEquivalentErrorGradients(p, c.w, &de);
       dp.row(0) *= 1.0 + bias[kRangeGain];
       dp.bottomRows<2>() += de.leftCols<3>();
-      if (f.stabilized) {
+      if (c.identity) {
         *dx = dp;
       } else {
-        dx->noalias() = dp * f.enu_from_reported.transpose();
+        dx->noalias() = dp * c.enu_from_frame.transpose();
       }
       if (db != nullptr) {
         analytic_internal::OffsetBiasJacobian(range, db);
-        db->block<2, 3>(1, kYaw) = de.rightCols<3>();
+        db->block<2, 3>(1, kYaw) = de.rightCols<3>() * dw;
       }
     }
     return predicted;
   }
 };
+
+using AbcmAnalytic = AbcmAnalyticOf<AbcmLinearization::kAboutEstimate>;
+using AbcmAboutZeroAnalytic = AbcmAnalyticOf<AbcmLinearization::kAboutZero>;
 
 // PlotEcefCovariance (residuals/pairwise_residual.h: the plot's noise
 // through the rotation model's inverse) with the analytic Jacobian: the

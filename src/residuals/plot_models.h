@@ -6,8 +6,10 @@
 //   Model::Predict(g, x_enu, bias)    target in radar ENU -> predicted (r, θ, ε)
 //
 // RotationModel is exact (SPEC §3 rotation model, the paper's AAM);
-// AbcmModel is the paper's ABCM (eqs. 3-6), first order in the attitude
-// biases, with the equivalent errors evaluated at the measured point.
+// AbcmModel is the paper's ABCM (eqs. 3-6) with its conversion of the
+// attitude biases linearised about the current estimate (exact at the fixed
+// point); AbcmAboutZeroModel the paper's own, first order in the attitude
+// biases, with the inverse's equivalent errors at the measured point.
 #ifndef RADREG_RESIDUALS_PLOT_MODELS_H_
 #define RADREG_RESIDUALS_PLOT_MODELS_H_
 
@@ -33,17 +35,26 @@ struct RotationModel {
   }
 };
 
-struct AbcmModel {
+// The ABCM with its conversion linearised about the current estimate
+// (AbcmModel, the batch calibrator's) or about zero (AbcmAboutZeroModel,
+// the paper's: its filters and the batch's --abcm_linearization zero).
+template <AbcmLinearization kKind>
+struct AbcmModelOf {
   static constexpr const char* kName = "abcm";
+  static constexpr AbcmLinearization kLinearization = kKind;
   template <typename T>
   static Vec3<T> EnuFromPlot(const PlotGeometry& g, const T* bias) {
-    return EnuFromMeasurementAbcm(MeasuredAs<T>(g), bias, g.abcm);
+    return EnuFromMeasurementAbcmWith(MeasuredAs<T>(g), bias, g.abcm,
+                                      MakeAbcmConversion(kKind, bias, g.attitude, g.abcm), kKind);
   }
   template <typename T>
   static Polar<T> Predict(const PlotGeometry& g, const Vec3<T>& x_enu, const T* bias) {
-    return MeasureFromEnuAbcmAtTarget(x_enu, bias, g.abcm);
+    return MeasureFromEnuAbcmAtTargetWith(x_enu, bias, MakeAbcmConversion(kKind, bias, g.attitude, g.abcm));
   }
 };
+
+using AbcmModel = AbcmModelOf<AbcmLinearization::kAboutEstimate>;
+using AbcmAboutZeroModel = AbcmModelOf<AbcmLinearization::kAboutZero>;
 
 // The ECEF target position a plot implies under Model, relative to
 // `origin_ecef` (subtracting in double keeps metre-level ECEF differences

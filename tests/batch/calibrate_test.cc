@@ -55,8 +55,9 @@ struct Case {
 class NoiseFreeRecovery : public ::testing::TestWithParam<Case> {};
 
 // Noise-free chen2012 with yaw, pitch and roll fixed at the truth: the exact
-// rotation model recovers every free bias from zero to 1e-6 relative; the
-// ABCM to within its O(bias²) model error.
+// rotation model recovers every free bias from zero to 1e-6 relative, and so
+// does the ABCM linearised about the estimate (at its fixed point its
+// prediction is the exact model's, whatever the biases).
 TEST_P(NoiseFreeRecovery, RecoversTheTruth) {
   const Problem p = LoadProblem("chen2012.json");
   const SimulatedRun run = NoiseFree(p);
@@ -72,20 +73,16 @@ TEST_P(NoiseFreeRecovery, RecoversTheTruth) {
   for (size_t k = 0; k < data.radar_ids.size(); ++k) {
     for (int b : {kRange, kRangeGain, kAzimuth, kElevation}) {
       const double truth = p.radars[k].bias[b], est = r.biases[k][b];
-      if (o.model == ModelKind::kRotation) {
-        EXPECT_NEAR(est, truth, 1e-6 * std::abs(truth)) << BiasFullName(data.radar_ids[k], b);
-      } else {
-        // The ABCM drops terms of second order in the 1° attitude biases
-        // (0.0175 rad): relative position errors ~3e-4, so ~3e-4 of the
-        // range (30 m at 100 km) and a few hundredths of a degree in angle.
-        // A factor 4 on that budget.
-        const double tol = b == kRange ? 120.0 : b == kRangeGain ? 1.2e-3 : DegToRad(0.1);
-        EXPECT_NEAR(est, truth, tol) << BiasFullName(data.radar_ids[k], b);
-      }
+      EXPECT_NEAR(est, truth, 1e-6 * std::abs(truth)) << BiasFullName(data.radar_ids[k], b);
     }
   }
-  if (o.model == ModelKind::kRotation) {
-    EXPECT_LT(r.cost, 1e-12);
+  EXPECT_LT(r.cost, 1e-12);
+  if (o.model == ModelKind::kAbcm) {
+    ASSERT_TRUE(r.model_error.has_value());
+    EXPECT_TRUE(r.model_error->shift_computed);
+    // At the fixed point the exact model agrees with the ABCM to rounding.
+    EXPECT_LT(r.model_error->max_sigma, 1e-6);
+    EXPECT_LT(r.model_error->max_shift_sigma, 1e-6);
   }
 }
 
@@ -99,10 +96,54 @@ INSTANTIATE_TEST_SUITE_P(
       return std::string(FormulationName(info.param.formulation)) + "_" + ModelName(info.param.model);
     });
 
+class NoiseFreeAboutZero : public ::testing::TestWithParam<Formulation> {};
+
+// The paper's conversion about zero (--abcm_linearization zero) drops terms
+// of second order in the biases (Appendix A), so its noise-free estimate
+// errs by O(bias²): halving every bias of the truth divides each error by 4,
+// up to the next order (relative O(bias), the 1° attitude biases: 0.0175,
+// times the products' coefficients: ±15% allowed).
+TEST_P(NoiseFreeAboutZero, ErrorIsSecondOrderInTheBiases) {
+  const Problem full = LoadProblem("chen2012.json");
+  double errors[2][2][4];  // [scale][radar][bias]
+  for (int h = 0; h < 2; ++h) {
+    Problem p = full;
+    for (auto& radar : p.radars)
+      for (double& v : radar.bias) v *= h == 0 ? 1.0 : 0.5;
+    const SimulatedRun run = NoiseFree(p);
+    const Sensors s = FixAtTruth(p, {kYaw, kPitch, kRoll});
+    const CalibrationData data = PrepareCalibrationData(run.plots, s);
+    BatchOptions o;
+    o.formulation = GetParam();
+    o.model = ModelKind::kAbcmAboutZero;
+    const CalibrationResult r = RunBatch(data, s, o, true, Zeros(data.radar_ids.size()));
+    ASSERT_TRUE(r.converged) << r.termination;
+    ASSERT_EQ(data.radar_ids.size(), 2u);
+    const int biases[4] = {kRange, kRangeGain, kAzimuth, kElevation};
+    for (int k = 0; k < 2; ++k)
+      for (int i = 0; i < 4; ++i) errors[h][k][i] = r.biases[k][biases[i]] - p.radars[k].bias[biases[i]];
+    ASSERT_TRUE(r.model_error.has_value());
+    EXPECT_GT(r.model_error->max_sigma, 0.0);
+  }
+  for (int k = 0; k < 2; ++k)
+    for (int i = 0; i < 4; ++i) {
+      // Errors below 1e-6 of the bias's scale (the solver's tolerance) are
+      // not a model error to scale.
+      const double scale[4] = {1.0, 1e-5, 1e-5, 1e-5};
+      if (std::abs(errors[0][k][i]) < 1e-3 * scale[i]) continue;
+      EXPECT_NEAR(errors[0][k][i] / errors[1][k][i], 4.0, 0.6) << "radar " << k << " bias " << i << ": "
+                                                              << errors[0][k][i] << " vs " << errors[1][k][i];
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Formulations, NoiseFreeAboutZero,
+                         ::testing::Values(Formulation::kMl, Formulation::kPairwise),
+                         [](const auto& info) { return std::string(FormulationName(info.param)); });
+
 // chen2012_sway: the platforms' sway tilts the yaw axis away from the
 // radar's, so azimuth and yaw separate and the problem is of full rank with
 // nothing fixed and no prior; noise-free data are recovered exactly by the
-// rotation model, to its O(bias²) error by the ABCM.
+// rotation model and by the ABCM linearised about the estimate.
 TEST(Calibrate, SwayIsFullRankAndRecoveredWithNothingFixed) {
   const Problem p = LoadProblem("chen2012_sway.json");
   const SimulatedRun run = NoiseFree(p);
@@ -119,10 +160,7 @@ TEST(Calibrate, SwayIsFullRankAndRecoveredWithNothingFixed) {
       for (size_t k = 0; k < data.radar_ids.size(); ++k)
         for (int b = 0; b < kNumBiases; ++b) {
           const double truth = p.radars[k].bias[b], est = r.biases[k][b];
-          const double tol = m == ModelKind::kRotation
-                                 ? 1e-6 * std::abs(truth)
-                                 : (b == kRange ? 150.0 : b == kRangeGain ? 2e-3 : DegToRad(0.3));
-          EXPECT_NEAR(est, truth, tol) << BiasFullName(data.radar_ids[k], b) << " " << FormulationName(f)
+          EXPECT_NEAR(est, truth, 1e-6 * std::abs(truth)) << BiasFullName(data.radar_ids[k], b) << " " << FormulationName(f)
                                        << " " << ModelName(m);
         }
     }
@@ -137,11 +175,13 @@ TEST(Calibrate, RankDeficientWithoutPriorIsReportedHonestly) {
   const SimulatedRun run = NoiseFree(p);
   const Sensors s = FixAtTruth(p, {kPitch, kRoll});
   const CalibrationData data = PrepareCalibrationData(run.plots, s);
-  // The ABCM: Δθ and Δϕ enter only as Δθ − Δϕ (eq. 4), an exact null
-  // direction. (In the rotation model with pitch and roll held at 1°, the
-  // yaw axis is tilted from the radar's and the pair is separable, weakly.)
+  // The paper's ABCM (about zero): Δθ and Δϕ enter only as Δθ − Δϕ (eq.
+  // 4), an exact null direction. (In the rotation model with pitch and roll
+  // held at 1°, the yaw axis is tilted from the radar's and the pair is
+  // separable, weakly; so it is in the ABCM linearised about the estimate,
+  // whose frame is the estimate's attitude.)
   BatchOptions o;
-  o.model = ModelKind::kAbcm;
+  o.model = ModelKind::kAbcmAboutZero;
   const CalibrationResult r = RunBatch(data, s, o, true, Zeros(data.radar_ids.size()));
   EXPECT_TRUE(r.converged) << r.termination;
   ASSERT_EQ(r.observability.null_space.size(), 2u);

@@ -94,6 +94,65 @@ TEST_P(MeasurementTest, AbcmWithZeroAttitudeBiasIsExact) {
   }
 }
 
+// The conversion linearised about an estimate â of the attitude biases:
+// at â = β the ABCM is the exact model (forward at the target and inverse,
+// to rounding); away from it the gap is second order in the remaining error
+// β_att − â, not in β_att: halving β_att − â divides it by 4 (± 10%) while
+// β_att stays 2° large.
+ReportedAttitude AttitudeAt(const ReportedAttitude& att, const double* a) {
+  ReportedAttitude lin;
+  lin.stabilized = false;
+  lin.heading = (att.stabilized ? 0.0 : att.heading) + a[0];
+  lin.pitch = (att.stabilized ? 0.0 : att.pitch) + a[1];
+  lin.roll = (att.stabilized ? 0.0 : att.roll) + a[2];
+  return lin;
+}
+
+AbcmConversion<double> ConversionAt(const double* bias, const ReportedAttitude& att, const double* at) {
+  AbcmConversion<double> c;
+  c.identity = false;
+  const Mat3<double> j = AttitudeBiasJacobian(AttitudeAt(att, at), &c.enu_from_frame);
+  AbcmSmallRotation(j, false, bias, at, c.w);
+  return c;
+}
+
+TEST_P(MeasurementTest, AbcmAboutTheEstimateIsExactThereAndSecondOrderInTheRemainingError) {
+  std::mt19937_64 rng(14);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int checked = 0;
+  for (int i = 0; i < 200; ++i) {
+    const Case c = RandomCase(rng, GetParam());
+    const Polar<double> m = MeasureFromEnu(c.x_enu, c.bias.data(), c.att);
+    const AbcmFrame f = MakeAbcmFrame(m, c.att);
+    // At the estimate itself: the exact model.
+    const AbcmConversion<double> exact_here =
+        MakeAbcmConversion(AbcmLinearization::kAboutEstimate, c.bias.data(), c.att, f);
+    const Polar<double> p = MeasureFromEnuAbcmAtTargetWith(c.x_enu, c.bias.data(), exact_here);
+    EXPECT_NEAR(p.range, m.range, 1e-7);
+    EXPECT_NEAR(WrapPi(p.azimuth - m.azimuth), 0.0, 1e-12);
+    EXPECT_NEAR(p.elevation, m.elevation, 1e-12);
+    const Vec3<double> back = EnuFromMeasurementAbcmWith(m, c.bias.data(), f, exact_here,
+                                                         AbcmLinearization::kAboutEstimate);
+    EXPECT_LT((back - c.x_enu).norm(), 1e-6);
+    // Linearised at â = β_att - δ: the gap for δ and δ / 2.
+    const double delta[3] = {DegToRad(0.5 * u(rng)), DegToRad(0.5 * u(rng)), DegToRad(0.5 * u(rng))};
+    double gaps[2];
+    for (int h = 0; h < 2; ++h) {
+      const double s = h == 0 ? 1.0 : 0.5;
+      const double at[3] = {c.bias[kYaw] - s * delta[0], c.bias[kPitch] - s * delta[1], c.bias[kRoll] - s * delta[2]};
+      const AbcmConversion<double> conv = ConversionAt(c.bias.data(), c.att, at);
+      gaps[h] = (EnuFromMeasurementAbcmWith(m, c.bias.data(), f, conv, AbcmLinearization::kAboutEstimate) -
+                 c.x_enu).norm();
+    }
+    // Below 0.1 m (typically δ² r ≈ 8 m) the second-order term nearly
+    // cancels and the third order sets the ratio.
+    if (gaps[1] < 0.1) continue;
+    ++checked;
+    EXPECT_NEAR(gaps[0] / gaps[1], 4.0, 0.4) << "case " << i << " gaps " << gaps[0] << " " << gaps[1];
+  }
+  EXPECT_GT(checked, 150);
+}
+
 INSTANTIATE_TEST_SUITE_P(Platforms, MeasurementTest, ::testing::Values(true, false),
                          [](const auto& info) { return info.param ? "Stabilised" : "Unstabilised"; });
 

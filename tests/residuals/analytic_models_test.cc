@@ -138,6 +138,9 @@ TEST_P(AnalyticModels, MlJacobiansMatchAutomaticDifferentiation) {
         std::unique_ptr<ceres::CostFunction> ref_abcm(MlResidual<AbcmModel>::Create(s.a, pos));
         const MlAnalyticResidual<AbcmAnalytic> fast_abcm(s.a, pos, cached);
         ExpectSameEvaluation(*ref_abcm, fast_abcm, {b.data(), offset});
+        std::unique_ptr<ceres::CostFunction> ref_zero(MlResidual<AbcmAboutZeroModel>::Create(s.a, pos));
+        const MlAnalyticResidual<AbcmAboutZeroAnalytic> fast_zero(s.a, pos, cached);
+        ExpectSameEvaluation(*ref_zero, fast_zero, {b.data(), offset});
       }
   }
 }
@@ -165,6 +168,11 @@ TEST_P(AnalyticModels, PairwiseJacobiansMatchAutomaticDifferentiation) {
       std::unique_ptr<ceres::CostFunction> ref(PairwiseResidual<AbcmModel>::Create(s.a, s.b, w));
       const PairwiseAnalyticResidual<AbcmAnalytic> fast(s.a, s.b, w, &ra, &rb);
       ExpectSameEvaluation(*ref, fast, {pa[k].data(), pb[k].data()});
+      const PairwiseAnalyticResidual<AbcmAnalytic> uncached(s.a, s.b, w, nullptr, nullptr);
+      ExpectSameEvaluation(*ref, uncached, {pa[k].data(), pb[k].data()});
+      std::unique_ptr<ceres::CostFunction> ref_zero(PairwiseResidual<AbcmAboutZeroModel>::Create(s.a, s.b, w));
+      const PairwiseAnalyticResidual<AbcmAboutZeroAnalytic> fast_zero(s.a, s.b, w, &ra, &rb);
+      ExpectSameEvaluation(*ref_zero, fast_zero, {pa[k].data(), pb[k].data()});
     }
     {
       std::unique_ptr<ceres::CostFunction> ref(PairwiseGroupResidual<RotationModel>::Create({s.a, s.b, s.c}, w6));
@@ -240,7 +248,7 @@ class Aggregates : public ::testing::TestWithParam<const char*> {};
 // functors' Jacobians and residuals.
 TEST_P(Aggregates, PairwiseSumsMatchTheReferenceFunctors) {
   const Chen2012Data d = LoadChen2012(GetParam());
-  for (ModelKind model : {ModelKind::kRotation, ModelKind::kAbcm}) {
+  for (ModelKind model : {ModelKind::kRotation, ModelKind::kAbcm, ModelKind::kAbcmAboutZero}) {
     PairwiseNormalEquations all(d.data, model, 2);
     Eigen::MatrixXd h = Eigen::MatrixXd::Zero(14, 14);
     Eigen::VectorXd g = Eigen::VectorXd::Zero(14);
@@ -254,7 +262,9 @@ TEST_P(Aggregates, PairwiseSumsMatchTheReferenceFunctors) {
       all.AddPair(group.members[0], group.members[1], w);
       std::unique_ptr<ceres::CostFunction> ref(model == ModelKind::kRotation
                                                    ? PairwiseResidual<RotationModel>::Create(a, b, w)
-                                                   : PairwiseResidual<AbcmModel>::Create(a, b, w));
+                                               : model == ModelKind::kAbcm
+                                                   ? PairwiseResidual<AbcmModel>::Create(a, b, w)
+                                                   : PairwiseResidual<AbcmAboutZeroModel>::Create(a, b, w));
       double r[3], ja[21], jb[21];
       double* jac[2] = {ja, jb};
       const double* params[2] = {d.at[a.radar].data(), d.at[b.radar].data()};
@@ -285,7 +295,7 @@ TEST_P(Aggregates, PairwiseSumsMatchTheReferenceFunctors) {
 // there, and H is the reference Schur complement there.
 TEST_P(Aggregates, MlSolvesTheTargetsAndEliminatesThem) {
   const Chen2012Data d = LoadChen2012(GetParam());
-  for (ModelKind model : {ModelKind::kRotation, ModelKind::kAbcm}) {
+  for (ModelKind model : {ModelKind::kRotation, ModelKind::kAbcm, ModelKind::kAbcmAboutZero}) {
     MlNormalEquations all(d.data, model, 2);
     std::vector<std::vector<int>> groups;
     for (const PlotGroup& group : d.data.groups) {
@@ -314,7 +324,9 @@ TEST_P(Aggregates, MlSolvesTheTargetsAndEliminatesThem) {
         const PlotGeometry& g = d.data.plots[m];
         std::unique_ptr<ceres::CostFunction> ref(model == ModelKind::kRotation
                                                      ? MlResidual<RotationModel>::Create(g, pos)
-                                                     : MlResidual<AbcmModel>::Create(g, pos));
+                                                 : model == ModelKind::kAbcm
+                                                     ? MlResidual<AbcmModel>::Create(g, pos)
+                                                     : MlResidual<AbcmAboutZeroModel>::Create(g, pos));
         double r[3], jb[21], jx[9];
         double* jac[2] = {jb, jx};
         const double* params[2] = {d.at[g.radar].data(), zero};
