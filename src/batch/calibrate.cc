@@ -231,7 +231,7 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
   res.space = ParameterSpace::Free(data.radar_ids, bp.fixed());
   FinishResult(data, ComputeBiasInformation(bp), &res);
   if (IsAbcm(options.model) && solve && res.multi_radar_groups > 0) {
-    res.model_error = ComputeAbcmModelError(bp, sensors, res.space, res.posterior);
+    res.model_error = ComputeAbcmModelError(bp, start, sensors, res.space, res.posterior);
     const ModelError& e = *res.model_error;
     if (e.shift_computed && e.max_shift_sigma > kModelErrorWarningSigma) {
       char buf[600];

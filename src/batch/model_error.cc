@@ -68,7 +68,8 @@ void PerPlot(const BatchProblem& abcm, double max_elevation_rad, ModelError* e) 
 
 }  // namespace
 
-ModelError ComputeAbcmModelError(const BatchProblem& abcm, const Sensors& sensors, const ParameterSpace& space,
+ModelError ComputeAbcmModelError(const BatchProblem& abcm, const std::vector<BiasVector>& start,
+                                 const Sensors& sensors, const ParameterSpace& space,
                                  const PosteriorCovariance& posterior) {
   ModelError e;
   const BatchOptions& options = abcm.options();
@@ -89,7 +90,8 @@ ModelError ComputeAbcmModelError(const BatchProblem& abcm, const Sensors& sensor
   BatchOptions ro = options;
   ro.model = ModelKind::kRotation;
   ro.reference_autodiff = false;
-  const BatchProblem rot(rot_data, sensors, ro, abcm.biases());
+  BatchProblem rot(rot_data, sensors, ro, start);
+  rot.SetBiases(abcm.biases());
   const int num_radars = static_cast<int>(abcm.biases().size());
   const int n = kNumBiases * num_radars;
   Eigen::MatrixXd h = Eigen::MatrixXd::Zero(n, n);

@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include "model/bias.h"
+
 namespace radreg {
 
 inline constexpr double kModelErrorWarningSigma = 0.5;
@@ -46,9 +48,13 @@ class PosteriorCovariance;
 struct ParameterSpace;
 struct Sensors;
 
-// For a solved ML or pairwise ABCM problem; space and posterior are the
-// result's (batch/calibrate.h).
-ModelError ComputeAbcmModelError(const BatchProblem& abcm, const Sensors& sensors, const ParameterSpace& space,
+// For a solved ML or pairwise ABCM problem built from `start`; space and
+// posterior are the result's (batch/calibrate.h). The rotation model's
+// problem is built from the same start (what BatchProblem derives from it,
+// e.g. pairwise weights fixed at set-up, is then the same) and moved to the
+// ABCM solution.
+ModelError ComputeAbcmModelError(const BatchProblem& abcm, const std::vector<BiasVector>& start,
+                                 const Sensors& sensors, const ParameterSpace& space,
                                  const PosteriorCovariance& posterior);
 
 }  // namespace radreg

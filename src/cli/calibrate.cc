@@ -49,10 +49,6 @@ DEFINE_string(loss, "none", "Robust loss on the data residuals: none, huber or c
 DEFINE_double(loss_scale, 3.0,
               "Scale of the robust loss in whitened units: a plot (ML) or pair (pairwise) whose "
               "whitened residual norm exceeds it is down-weighted and listed in the report.");
-DEFINE_string(abcm_linearization, "estimate",
-              "--model abcm: where the ABCM's attitude conversion is linearised: estimate (about the current "
-              "estimate, iterated to the fixed point: exact there) or zero (the paper's, about zero attitude "
-              "bias: its first-order error stays in the estimate; the report's model_error measures it).");
 DEFINE_double(abcm_max_elevation_deg, radreg::kDefaultAbcmMaxElevationDeg,
               "ABCM only: plots above this elevation are excluded (the ABCM fails near the zenith) "
               "and counted in the report.");
@@ -220,14 +216,14 @@ CalibrateOptions FromFlags(bool observe) {
 }  // namespace
 
 int RunCalibrate(int argc, char** argv) {
-  if (!ParseCommandFlags("calibrate", __FILE__, {"plots", "sensors", "report", "model", "threads"}, &argc, &argv))
+  if (!ParseCommandFlags("calibrate", __FILE__, {"plots", "sensors", "report", "model", "abcm_linearization", "threads"}, &argc, &argv))
     return 0;
   if (!FLAGS_at.empty()) throw UsageError("--at is a flag of 'radreg observe' (calibrate takes --truth)");
   return CalibrateImpl(FromFlags(false), std::cout);
 }
 
 int RunObserve(int argc, char** argv) {
-  if (!ParseCommandFlags("observe", __FILE__, {"plots", "sensors", "report", "model", "threads"}, &argc, &argv))
+  if (!ParseCommandFlags("observe", __FILE__, {"plots", "sensors", "report", "model", "abcm_linearization", "threads"}, &argc, &argv))
     return 0;
   if (!FLAGS_truth.empty()) throw UsageError("--truth is a flag of 'radreg calibrate' (observe takes --at)");
   if (!FLAGS_rectified.empty()) throw UsageError("--rectified is a flag of 'radreg calibrate'");

@@ -9,6 +9,7 @@ DECLARE_string(sensors);
 DECLARE_string(report);
 DECLARE_string(problem);
 DECLARE_string(model);
+DECLARE_string(abcm_linearization);
 DECLARE_string(out);
 DECLARE_int32(threads);
 DECLARE_string(history);

@@ -35,7 +35,6 @@ DEFINE_bool(truth_from_prior, false,
 DEFINE_string(estimators, "",
               "montecarlo: comma-separated estimators (default: all nine of SPEC §5.7; on a problem with "
               "SPEC §6 features, batch-ml-trajectory alone).");
-DECLARE_string(abcm_linearization);  // cli/calibrate.cc
 DEFINE_string(filter_geometry, "measured",
               "montecarlo: the filters' sensitivities at the measured plots (as the paper) or at the "
               "fused target position (radreg's corrected filters): measured | fused.");
@@ -95,7 +94,7 @@ int Finish(const std::string& dir) {
 }  // namespace
 
 int RunMonteCarlo(int argc, char** argv) {
-  if (!ParseCommandFlags("montecarlo", __FILE__, {"problem", "out", "threads"}, &argc, &argv)) return 0;
+  if (!ParseCommandFlags("montecarlo", __FILE__, {"problem", "out", "abcm_linearization", "threads"}, &argc, &argv)) return 0;
   MonteCarloOptions o;
   o.problem_path = FLAGS_problem;
   o.out_dir = FLAGS_out;
