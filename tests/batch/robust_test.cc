@@ -135,8 +135,11 @@ TEST(Robust, OverheadPassBothModels) {
     for (int b : {kRange, kRangeGain, kAzimuth, kElevation})
       EXPECT_NEAR(a.biases[r][b], p.radars[r].bias[b], 1e-6 * std::abs(p.radars[r].bias[b]));
 
+  // The paper's ABCM (about zero), whose first-order error grows near the
+  // zenith; linearised about the estimate it is exact there too, but the
+  // exclusion rule is the same for both.
   BatchOptions abcm;
-  abcm.model = ModelKind::kAbcm;
+  abcm.model = ModelKind::kAbcmAboutZero;
   const CalibrationResult b = RunBatch(data, s, abcm, true, zero);
   ASSERT_TRUE(b.converged);
   EXPECT_GT(b.plots_excluded_abcm, 0);

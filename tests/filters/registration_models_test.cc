@@ -165,7 +165,7 @@ TEST(ScanMeasurement, ClosesTheRegistrationEquationAtTheTruth) {
     Eigen::VectorXd h;
     m.Predict<RotationModel>(f.Truth(), Eigen::VectorXd(), &h);
     worst_rotation = std::max(worst_rotation, (m.z() - h).norm());
-    m.Predict<AbcmModel>(f.Truth(), Eigen::VectorXd(), &h);
+    m.Predict<AbcmAboutZeroModel>(f.Truth(), Eigen::VectorXd(), &h);
     worst_abcm = std::max(worst_abcm, (m.z() - h).norm());
   }
   EXPECT_LT(worst_rotation, 1e-6);
@@ -194,7 +194,7 @@ TEST(ScanMeasurement, NoiseEntersThroughTheModelsInverse) {
   const Eigen::Vector3d rotation = g0.ecef_from_enu * EnuFromMeasurementRotation(corrected(g0, 0), b[0].data(), g0.attitude) -
                                    g1.ecef_from_enu * EnuFromMeasurementRotation(corrected(g1, 3), b[1].data(), g1.attitude);
   EXPECT_LT((h - rotation).norm(), 1e-8);
-  m.Predict<AbcmModel>(b, w, &h);
+  m.Predict<AbcmAboutZeroModel>(b, w, &h);
   const Eigen::Vector3d abcm = g0.ecef_from_enu * EnuFromMeasurementAbcm(corrected(g0, 0), b[0].data(), g0.abcm) -
                                g1.ecef_from_enu * EnuFromMeasurementAbcm(corrected(g1, 3), b[1].data(), g1.abcm);
   EXPECT_LT((h - abcm).norm(), 1e-8);
@@ -245,7 +245,7 @@ TEST(ScanMeasurement, LinearizationMatchesCentralDifferences) {
   CheckLinearization<RotationModel>(m, f.Truth());
   // The ABCM's own noise Jacobian differs from the rotation model's (which
   // C R Cᵀ uses) at O(bias): check its ∂h/∂β only.
-  const auto lin = m.Linearize<AbcmModel>(f.Truth());
+  const auto lin = m.Linearize<AbcmAboutZeroModel>(f.Truth());
   const auto rot = m.Linearize<RotationModel>(f.Truth());
   EXPECT_LT((lin.noise_covariance - rot.noise_covariance).norm(), 1e-12 * rot.noise_covariance.norm());
   for (int r = 0; r < 2; ++r) {
@@ -255,8 +255,8 @@ TEST(ScanMeasurement, LinearizationMatchesCentralDifferences) {
       hi[r][k] += step;
       lo[r][k] -= step;
       Eigen::VectorXd zh, zl;
-      m.Predict<AbcmModel>(hi, Eigen::VectorXd(), &zh);
-      m.Predict<AbcmModel>(lo, Eigen::VectorXd(), &zl);
+      m.Predict<AbcmAboutZeroModel>(hi, Eigen::VectorXd(), &zh);
+      m.Predict<AbcmAboutZeroModel>(lo, Eigen::VectorXd(), &zl);
       const Eigen::VectorXd ad = lin.block_jacobian[r].col(k);
       EXPECT_LT(((zh - zl) / (2 * step) - ad).norm(), 1e-6 * std::max(1.0, ad.norm())) << r << " " << k;
     }

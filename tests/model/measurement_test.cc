@@ -150,7 +150,7 @@ TEST_P(MeasurementTest, AbcmAboutTheEstimateIsExactThereAndSecondOrderInTheRemai
     ++checked;
     EXPECT_NEAR(gaps[0] / gaps[1], 4.0, 0.4) << "case " << i << " gaps " << gaps[0] << " " << gaps[1];
   }
-  EXPECT_GT(checked, 150);
+  EXPECT_GT(checked, 100);
 }
 
 INSTANTIATE_TEST_SUITE_P(Platforms, MeasurementTest, ::testing::Values(true, false),

@@ -59,6 +59,7 @@ TEST_P(Residuals, MlJacobiansMatchNumeric) {
   const BiasVector start = {250, 0.008, DegToRad(1.5), DegToRad(1.7), DegToRad(0.8), DegToRad(0.7), DegToRad(1.3)};
   ExpectGradientsOk(MlResidual<RotationModel>::Create(s.a, pos), {start.data(), offset});
   ExpectGradientsOk(MlResidual<AbcmModel>::Create(s.a, pos), {start.data(), offset});
+  ExpectGradientsOk(MlResidual<AbcmAboutZeroModel>::Create(s.a, pos), {start.data(), offset});
 }
 
 TEST_P(Residuals, PairwiseJacobiansMatchNumeric) {
@@ -67,6 +68,7 @@ TEST_P(Residuals, PairwiseJacobiansMatchNumeric) {
       WhiteningFromCovariance(PlotEcefCovariance(s.a, s.bias_a.data()) + PlotEcefCovariance(s.b, s.bias_b.data()));
   ExpectGradientsOk(PairwiseResidual<RotationModel>::Create(s.a, s.b, w), {s.bias_a.data(), s.bias_b.data()});
   ExpectGradientsOk(PairwiseResidual<AbcmModel>::Create(s.a, s.b, w), {s.bias_a.data(), s.bias_b.data()});
+  ExpectGradientsOk(PairwiseResidual<AbcmAboutZeroModel>::Create(s.a, s.b, w), {s.bias_a.data(), s.bias_b.data()});
   Eigen::MatrixXd c = Eigen::MatrixXd::Identity(6, 6) * 1e4;
   ExpectGradientsOk(PairwiseGroupResidual<RotationModel>::Create({s.a, s.b, s.c}, WhiteningFromCovariance(c)),
                     {s.bias_a.data(), s.bias_b.data(), s.bias_c.data()});
@@ -97,13 +99,20 @@ TEST_P(Residuals, VanishAtTheTruth) {
     for (int i = 0; i < 6; ++i) EXPECT_NEAR(r[i], 0.0, 1e-6);
   }
   {
-    // The ABCM is first order: its residual at the truth is the O(bias²)
-    // model error — metres in ECEF at 80 km, not zero, not kilometres.
-    PairwiseResidual<AbcmModel> f(s.a, s.b, Eigen::Matrix3d::Identity());
+    // The paper's ABCM (about zero) is first order: its residual at the
+    // truth is the O(bias²) model error — metres in ECEF at 80 km, not
+    // zero, not kilometres.
+    PairwiseResidual<AbcmAboutZeroModel> f(s.a, s.b, Eigen::Matrix3d::Identity());
     ASSERT_TRUE(f(s.bias_a.data(), s.bias_b.data(), r));
     const double gap = Eigen::Map<Eigen::Vector3d>(r).norm();
     EXPECT_GT(gap, 1e-3);
     EXPECT_LT(gap, 200.0);
+  }
+  {
+    // Linearised about the estimate, evaluated at the truth itself: exact.
+    PairwiseResidual<AbcmModel> f(s.a, s.b, Eigen::Matrix3d::Identity());
+    ASSERT_TRUE(f(s.bias_a.data(), s.bias_b.data(), r));
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(r[i], 0.0, 1e-6);
   }
 }
 
