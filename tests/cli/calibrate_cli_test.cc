@@ -60,6 +60,36 @@ TEST(CalibrateCli, ReportToStdoutIsJsonAlone) {
   EXPECT_EQ(j["formulation"], "pairwise");
 }
 
+// Every ABCM calibration reports its model error (docs/abcm.md): about the
+// estimate (the default) none is left at the fixed point; the paper's
+// conversion about zero leaves a per-plot gap and a shift.
+TEST(CalibrateCli, AbcmReportsItsModelError) {
+  TempDir tmp;
+  for (const char* lin : {"estimate", "zero"}) {
+    const Exit e = RunRadreg("calibrate --plots " + kPlots + " --sensors " + kSensors +
+                                 " --model abcm --abcm_linearization " + lin + " --report -",
+                             tmp);
+    ASSERT_EQ(e.code, 0) << e.err;
+    const auto j = nlohmann::json::parse(e.out);
+    EXPECT_EQ(j["abcm_linearization"], lin);
+    ASSERT_TRUE(j.contains("model_error"));
+    const auto& me = j["model_error"];
+    EXPECT_EQ(me["plots"], j["plots_used"]);
+    ASSERT_TRUE(me["shift_sigma"].is_object());
+    EXPECT_TRUE(me["shift_sigma"].contains("R1.roll_deg"));
+    if (std::string(lin) == "estimate") {
+      EXPECT_LT(me["plot_max_sigma"].get<double>(), 1e-6);
+      EXPECT_LT(me["max_shift_sigma"].get<double>(), 1e-4);
+    } else {
+      EXPECT_GT(me["plot_max_sigma"].get<double>(), 1e-3);
+      EXPECT_GT(me["max_shift_sigma"].get<double>(), 1e-3);
+    }
+  }
+  const Exit rot = RunRadreg("calibrate --plots " + kPlots + " --sensors " + kSensors + " --report -", tmp);
+  ASSERT_EQ(rot.code, 0) << rot.err;
+  EXPECT_FALSE(nlohmann::json::parse(rot.out).contains("model_error"));
+}
+
 TEST(CalibrateCli, WithoutAPriorTheNullSpaceHasNullStd) {
   TempDir tmp;
   auto sensors = nlohmann::json::parse(ReadBytes(kSensors));
@@ -149,6 +179,9 @@ INSTANTIATE_TEST_SUITE_P(
                   "--report is required"},
         ErrorCase{"BadModel", "calibrate --plots " + kPlots + " --sensors " + kSensors + " --model euler", 2,
                   "--model: expected rotation or abcm"},
+        ErrorCase{"BadAbcmLinearization",
+                  "calibrate --plots " + kPlots + " --sensors " + kSensors + " --model abcm --abcm_linearization one",
+                  2, "--abcm_linearization: expected estimate or zero"},
         ErrorCase{"BadFormulation", "calibrate --plots " + kPlots + " --sensors " + kSensors + " --formulation x",
                   2, "--formulation: expected ml, pairwise or trajectory"},
         ErrorCase{"ForeignFlag", "calibrate --plots " + kPlots + " --sensors " + kSensors + " --run 3", 2,
