@@ -15,6 +15,7 @@
 #include "batch/batch_problem.h"
 #include "batch/covariance.h"
 #include "batch/goodness_of_fit.h"
+#include "batch/model_error.h"
 #include "batch/observability.h"
 #include "batch/parameter_space.h"
 #include "batch/plot_geometry.h"
@@ -79,6 +80,9 @@ struct CalibrationResult {
   // the problem; prior residuals and free parameters added by the result.
   long fit_data_residuals = 0, fit_eliminated = 0;
   GoodnessOfFit fit;
+  // ABCM calibrations (solved): the model error at the solution
+  // (batch/model_error.h); the trajectory formulation has only its note.
+  std::optional<ModelError> model_error;
 
   // Formulation::kTrajectory only (batch/trajectory_problem.h).
   struct TrajectorySummary {

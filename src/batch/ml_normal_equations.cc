@@ -221,6 +221,8 @@ NormalEquations MlNormalEquations::Accumulate(double const* const* slot_biases, 
                                               bool at_anchors) const {
   const std::lock_guard<std::mutex> lock(mutex_);
   if (model_ == ModelKind::kRotation) return AccumulateModel<RotationAnalytic>(slot_biases, jacobians, at_anchors);
+  if (model_ == ModelKind::kAbcmAboutZero)
+    return AccumulateModel<AbcmAboutZeroAnalytic>(slot_biases, jacobians, at_anchors);
   return AccumulateModel<AbcmAnalytic>(slot_biases, jacobians, at_anchors);
 }
 

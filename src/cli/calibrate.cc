@@ -251,7 +251,7 @@ CalibrateOptions FromFlags(bool observe) {
   o.rectified_path = FLAGS_rectified;
   o.reference_path = FLAGS_reference;
   try {
-    o.batch.model = ParseModel(FLAGS_model);
+    o.batch.model = ParseAbcmLinearization(ParseModel(FLAGS_model), FLAGS_abcm_linearization);
     o.auto_formulation = FLAGS_formulation == "auto";
     try {
       if (!o.auto_formulation) o.batch.formulation = ParseFormulation(FLAGS_formulation);
@@ -287,14 +287,14 @@ CalibrateOptions FromFlags(bool observe) {
 }  // namespace
 
 int RunCalibrate(int argc, char** argv) {
-  if (!ParseCommandFlags("calibrate", __FILE__, {"plots", "sensors", "report", "model", "threads"}, &argc, &argv))
+  if (!ParseCommandFlags("calibrate", __FILE__, {"plots", "sensors", "report", "model", "abcm_linearization", "threads"}, &argc, &argv))
     return 0;
   if (!FLAGS_at.empty()) throw UsageError("--at is a flag of 'radreg observe' (calibrate takes --truth)");
   return CalibrateImpl(FromFlags(false), std::cout);
 }
 
 int RunObserve(int argc, char** argv) {
-  if (!ParseCommandFlags("observe", __FILE__, {"plots", "sensors", "report", "model", "threads"}, &argc, &argv))
+  if (!ParseCommandFlags("observe", __FILE__, {"plots", "sensors", "report", "model", "abcm_linearization", "threads"}, &argc, &argv))
     return 0;
   if (!FLAGS_truth.empty()) throw UsageError("--truth is a flag of 'radreg calibrate' (observe takes --at)");
   if (!FLAGS_rectified.empty()) throw UsageError("--rectified is a flag of 'radreg calibrate'");

@@ -98,7 +98,7 @@ int Finish(const std::string& dir) {
 }  // namespace
 
 int RunMonteCarlo(int argc, char** argv) {
-  if (!ParseCommandFlags("montecarlo", __FILE__, {"problem", "out", "threads"}, &argc, &argv)) return 0;
+  if (!ParseCommandFlags("montecarlo", __FILE__, {"problem", "out", "abcm_linearization", "threads"}, &argc, &argv)) return 0;
   MonteCarloOptions o;
   o.problem_path = FLAGS_problem;
   o.out_dir = FLAGS_out;
@@ -109,6 +109,7 @@ int RunMonteCarlo(int argc, char** argv) {
   o.estimators = SplitCommas(FLAGS_estimators);
   o.threads = FLAGS_threads;
   o.filter_geometry = FLAGS_filter_geometry;
+  o.abcm_linearization = FLAGS_abcm_linearization;
   o.Check();
   // One read: the problem and its identity (study.json's problem_sha256)
   // come from the same bytes.
