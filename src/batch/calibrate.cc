@@ -115,7 +115,14 @@ BiasInformation RunTrajectory(const CalibrationData& data, const Sensors& sensor
   ts.targets_multi_radar = tp.targets_multi_radar();
   ts.targets_skipped = tp.targets_skipped();
   ts.references_used = tp.references_used();
+  ts.references_excluded = tp.references_excluded();
   res->trajectory = ts;
+  if (ts.references_excluded > 0) {
+    res->warnings.push_back(std::to_string(ts.references_excluded) +
+                            " reference reports excluded: farther in time from their target's plots than the "
+                            "clock-offset margin plus one trajectory interval (the reference file's clock may "
+                            "not match the plot log's)");
+  }
   if (res->plots_excluded_abcm > 0) {
     res->warnings.push_back(std::to_string(res->plots_excluded_abcm) + " plots above " +
                             std::to_string(int(options.abcm_max_elevation_deg)) +
@@ -133,7 +140,7 @@ BiasInformation RunTrajectory(const CalibrationData& data, const Sensors& sensor
     res->converged = summary.termination_type == ceres::CONVERGENCE;
     res->termination = summary.message;
     res->cost = summary.final_cost;
-    res->iterations = static_cast<int>(summary.iterations.size()) - 1;
+    res->iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
     LOG(INFO) << summary.BriefReport();
   } else if (solve) {
     res->solved = true;
@@ -182,7 +189,7 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
     res.converged = summary.termination_type == ceres::CONVERGENCE;
     res.termination = summary.message;
     res.cost = summary.final_cost;
-    res.iterations = static_cast<int>(summary.iterations.size()) - 1;
+    res.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
     LOG(INFO) << summary.BriefReport();
   } else if (solve) {
     res.solved = true;
@@ -213,7 +220,7 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
       const int first = blocks[i].plots[0];
       d.target = data.target_ids[data.plots[first].target];
       d.time_s = data.plots[first].time_s;
-      if (d.weight < 1.0 - 1e-12) res.down_weighted.push_back(d);
+      if (d.weight < kDownWeightedBelow) res.down_weighted.push_back(d);
       i = end;
     }
     std::sort(res.down_weighted.begin(), res.down_weighted.end(),
@@ -238,6 +245,11 @@ void FinishResult(const CalibrationData& data, const BiasInformation& info, Cali
   res.posterior = PosteriorCovariance(h_data + h_prior);
   res.data_only = PosteriorCovariance(h_data);
   res.coverage = Coverage(data);
+  if (res.space.size() == 0) {
+    res.warnings.push_back(
+        "nothing to estimate: every bias (and clock offset) is fixed; the report gives the fit at the fixed "
+        "values");
+  }
   res.observability = AnalyzeObservability(h_data, res.space, Contexts(data, res.coverage));
 
   for (int i = 0; i < res.space.size(); ++i) {
@@ -257,6 +269,28 @@ void FinishResult(const CalibrationData& data, const BiasInformation& info, Cali
       d = ratio > 0.9 ? DeterminedBy::kPrior : ratio < 0.5 ? DeterminedBy::kData : DeterminedBy::kDataAndPrior;
     }
     res.determined_by.push_back(d);
+  }
+
+  // An estimate far outside its prior: the prior said such a value is
+  // implausible, so the data more likely hold something the model does not
+  // (a reference file on another clock moves the clock offsets by its
+  // error; a gross outlier drags an offset). Said, not hidden.
+  for (int i = 0; i < res.space.size(); ++i) {
+    const RadarSensor& sensor = res.sensors[res.space.radar[i]];
+    const int r = res.space.radar[i], b = res.space.bias[i];
+    const auto& prior_std = b == kTimeOffset ? sensor.time_offset_prior_std_s : sensor.prior_std[b];
+    if (!prior_std || !(*prior_std > 0.0)) continue;
+    const double estimate = b == kTimeOffset ? res.time_offsets_s[r] : res.biases[r][b];
+    const double mean = b == kTimeOffset ? sensor.time_offset_prior_mean_s : sensor.prior_mean[b];
+    const double z = std::abs(estimate - mean) / *prior_std;
+    if (z > kPriorConflictSigmas) {
+      char buf[300];
+      std::snprintf(buf, sizeof buf,
+                    "%s is %.3g prior σ from its prior mean: the data and the prior disagree (an error the "
+                    "model does not have, such as a reference file on another clock, or a wrong prior)",
+                    res.space.names[i].c_str(), z);
+      res.warnings.push_back(buf);
+    }
   }
 
   // Coverage warnings for the biases asked for.

@@ -38,7 +38,16 @@ enum class DeterminedBy { kData, kDataAndPrior, kPrior, kNothing, kFixed };
 const char* DeterminedByName(DeterminedBy d);
 
 // A (target, instant) group the robust loss down-weighted: its plots, and
-// the smallest weight ρ'(s) < 1 of its residual blocks.
+// the smallest weight ρ'(s) of its residual blocks, below
+// kDownWeightedBelow. A robust loss weighs every block a little below 1
+// (Cauchy: 1/(1 + s/c²)), clean ones too; only a weight below one half (Cauchy: a
+// whitened residual norm beyond the loss scale; Huber: beyond twice it) is listed.
+inline constexpr double kDownWeightedBelow = 0.5;
+
+// An estimate farther than this many prior stds from its prior mean is
+// warned about (5σ: 6e-7 of a Gaussian prior's mass lies beyond).
+inline constexpr double kPriorConflictSigmas = 5.0;
+
 struct DownWeighted {
   std::vector<long> lines;          // of its plots in the plot log
   std::vector<std::string> radars;  // of its plots
@@ -80,6 +89,7 @@ struct CalibrationResult {
     int intervals = 0;
     Geodetic frame_origin;
     int targets = 0, targets_multi_radar = 0, targets_skipped = 0, references_used = 0;
+    int references_excluded = 0;  // outside their target's plots' time span (TrajectoryProblem)
   };
   std::optional<TrajectorySummary> trajectory;
 

@@ -10,6 +10,13 @@ ScaledEigen ScaledEigenDecomposition(const Eigen::MatrixXd& h) {
   const int n = static_cast<int>(h.rows());
   ScaledEigen out;
   out.scale.resize(n);
+  // Nothing free (every bias fixed): Eigen's eigensolver is not defined
+  // for an empty matrix.
+  if (n == 0) {
+    out.eigenvalues.resize(0);
+    out.eigenvectors.resize(0, 0);
+    return out;
+  }
   for (int i = 0; i < n; ++i) out.scale[i] = h(i, i) > 0.0 ? 1.0 / std::sqrt(h(i, i)) : 1.0;
   const Eigen::MatrixXd hs = out.scale.asDiagonal() * h * out.scale.asDiagonal();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (hs + hs.transpose()));

@@ -159,13 +159,24 @@ NormalEquations MlNormalEquations::AccumulateModel(double const* const* bias, bo
       } else if (same_point) {
         t = targets_[g];
       } else {
+        // A plot within |Δε| (and 3σε) of the zenith may have been folded
+        // (model/direction.h): its inversion is then on the wrong side of the
+        // zenith, a start in the other branch's basin; the other plots of
+        // the group, when there are any, start the target alone.
         Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-        for (int k = 0; k < n; ++k) {
-          const Plot& pg = plots[k];
-          sum += pg.ecef_from_enu * Model::EnuFromPlot(pg, bias[pg.slot], &rotations[pg.slot], nullptr) -
-                 pg.anchor_from_radar;
+        int used = 0;
+        for (int pass = 0; pass < 2 && used == 0; ++pass) {
+          for (int k = 0; k < n; ++k) {
+            const Plot& pg = plots[k];
+            if (pass == 0 && std::abs(pg.measured.elevation) >
+                                 kPi / 2 - std::abs(bias[pg.slot][kElevation]) - 3.0 * pg.sigma[2])
+              continue;
+            sum += pg.ecef_from_enu * Model::EnuFromPlot(pg, bias[pg.slot], &rotations[pg.slot], nullptr) -
+                   pg.anchor_from_radar;
+            ++used;
+          }
         }
-        t = sum / n;
+        t = sum / used;
       }
       double cost = evaluate(t, terms.data());
       Eigen::Matrix3d a;

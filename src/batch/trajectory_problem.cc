@@ -65,6 +65,11 @@ constexpr double kTrajectoryFunctionTolerance = 1e-10;
 // Plots closer in time than this are one sample of a radar's track.
 constexpr double kSameStampS = 1e-6;
 
+// The acceleration grid's bounds (the constructor's check).
+constexpr int kTrajectoryIntervalsPerStamp = 4;
+constexpr long kMaxTrajectoryIntervals = 1000000;
+constexpr double kMaxTrajectoryOriginLeadS = 1e6;
+
 }  // namespace
 
 double DefaultTrajectoryInterval(const CalibrationData& data) {
@@ -82,6 +87,40 @@ double DefaultTrajectoryInterval(const CalibrationData& data) {
     if (best == 0.0 || median < best) best = median;
   }
   return best;
+}
+
+void TrajectoryProblem::SelectReferences(const CalibrationData& data, const std::vector<ReferencePoint>& given,
+                                         double reach_s) {
+  const size_t num_targets = data.target_ids.size();
+  std::vector<double> lo(num_targets, 1e300), hi(num_targets, -1e300);
+  double plots_lo = 1e300, plots_hi = -1e300;
+  for (const PlotGeometry& g : data.plots) {
+    lo[g.target] = std::min(lo[g.target], g.time_s);
+    hi[g.target] = std::max(hi[g.target], g.time_s);
+    plots_lo = std::min(plots_lo, g.time_s);
+    plots_hi = std::max(plots_hi, g.time_s);
+  }
+  double refs_lo = 1e300, refs_hi = -1e300;
+  for (const ReferencePoint& ref : given) {
+    if (ref.target < 0 || ref.target >= static_cast<int>(num_targets))
+      throw InputError("reference report for a target that has no plots (line " + std::to_string(ref.line) + ")");
+    refs_lo = std::min(refs_lo, ref.time_s);
+    refs_hi = std::max(refs_hi, ref.time_s);
+    if (ref.time_s >= lo[ref.target] - reach_s && ref.time_s <= hi[ref.target] + reach_s) {
+      references_.push_back(ref);
+    } else {
+      ++references_excluded_;
+    }
+  }
+  if (!given.empty() && references_.empty()) {
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "--reference: none of the %zu reference reports lies within %.3g s of its target's plots "
+                  "(reports at %.6g .. %.6g s, plots at %.6g .. %.6g s): the reference file's clock does not "
+                  "match the plot log's",
+                  given.size(), reach_s, refs_lo, refs_hi, plots_lo, plots_hi);
+    throw InputError(buf);
+  }
 }
 
 TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors& sensors,
@@ -133,13 +172,51 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
         "--trajectory_interval_s: no radar has plots at two times, so the interval of the "
         "trajectory model cannot be derived from the log: give it");
   }
+  SelectReferences(data, options.trajectory.reference, margin + interval);
   double t_min = 1e300, t_max = -1e300;
   for (const PlotGeometry& g : data.plots) t_min = std::min(t_min, g.time_s), t_max = std::max(t_max, g.time_s);
-  for (const ReferencePoint& ref : options.trajectory.reference)
+  for (const ReferencePoint& ref : references_)
     t_min = std::min(t_min, ref.time_s), t_max = std::max(t_max, ref.time_s);
   if (t_min > t_max) t_min = t_max = 0.0;
   const double k0 = std::floor((t_min - margin) / interval);
   const double k1 = std::ceil((t_max + margin) / interval);
+  // Bound the grid before anything is allocated for it: every target holds
+  // 3 accelerations per interval (and the solver a band matrix of them), and
+  // an interval much shorter than the spacing of the plots' times only adds
+  // accelerations that no plot sees (their prior alone fixes them).
+  {
+    std::vector<double> stamps;
+    stamps.reserve(data.plots.size());
+    for (const PlotGeometry& g : data.plots) stamps.push_back(g.time_s);
+    std::sort(stamps.begin(), stamps.end());
+    long distinct = 0;
+    for (size_t k = 0; k < stamps.size(); ++k) distinct += (k == 0 || stamps[k] - stamps[k - 1] > kSameStampS);
+    const double limit = std::min(double(kMaxTrajectoryIntervals), double(kTrajectoryIntervalsPerStamp * distinct + 16));
+    const double intervals = k1 - k0;
+    if (!(intervals <= limit)) {
+      char buf[500];
+      std::snprintf(buf, sizeof buf,
+                    "--trajectory_interval_s: an interval of %.6g s makes %.3g acceleration intervals over the "
+                    "%.6g s the model spans, more than %.0f (%d per distinct plot time, %ld of them, at most "
+                    "%ld): the accelerations between the plots' times are seen by no plot; give a longer "
+                    "interval (0: the radars' scan interval)",
+                    interval, intervals, t_max - t_min + 2 * margin, limit, kTrajectoryIntervalsPerStamp,
+                    distinct, kMaxTrajectoryIntervals);
+      throw InputError(buf);
+    }
+    // The grid's origin k0·T (a multiple of T) must stay near the data, where
+    // the trajectories' polynomials in the time since it keep their
+    // precision.
+    const double lead = (t_min - margin) - k0 * interval;
+    if (!(lead <= kMaxTrajectoryOriginLeadS)) {
+      char buf[400];
+      std::snprintf(buf, sizeof buf,
+                    "--trajectory_interval_s: an interval of %.6g s puts the acceleration grid's origin %.3g s "
+                    "before the first plot, more than %.0g s; give a shorter interval",
+                    interval, lead, kMaxTrajectoryOriginLeadS);
+      throw InputError(buf);
+    }
+  }
   grid_ = WhiteAccelerationGrid(k0 * interval, interval, std::max(1, static_cast<int>(k1 - k0)));
 
   // Each radar's track from its own plots.
@@ -165,7 +242,7 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
         s.roll = g.attitude.roll;
         samples.push_back(s);
       }
-      tracks_.emplace_back(samples);
+      tracks_.emplace_back(samples, frame_.origin_ecef);
     }
   }
 
@@ -196,10 +273,6 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
     } else if (!by_target[t].empty()) {
       ++targets_skipped_;
     }
-  }
-  for (const ReferencePoint& ref : options.trajectory.reference) {
-    if (ref.target < 0 || ref.target >= static_cast<int>(data.target_ids.size()))
-      throw InputError("reference report for a target that has no plots (line " + std::to_string(ref.line) + ")");
   }
   targets_.reserve(eligible.size());
   // Every trajectory block in one array, in target order: Ceres orders the
@@ -255,7 +328,7 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
       (c >= 6 && !(m.sigma[(c - 6) % 3] > 0.0) ? held : m.free_columns).push_back(c);
     if (fast_) {
       std::vector<const ReferencePoint*> refs;
-      for (const ReferencePoint& ref : options.trajectory.reference)
+      for (const ReferencePoint& ref : references_)
         if (ref.target == t) refs.push_back(&ref);
       references_used_ += static_cast<int>(refs.size());
       plots_used_ += static_cast<int>(plots.size());
@@ -278,7 +351,7 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
     } else {
       m.residuals.push_back(problem_->AddResidualBlock(prior, nullptr, block));
     }
-    for (const ReferencePoint& ref : options.trajectory.reference) {
+    for (const ReferencePoint& ref : references_) {
       if (ref.target != t) continue;
       m.residuals.push_back(problem_->AddResidualBlock(
           new ReferenceResidual(ref, frame_, m.anchor_enu, grid_), nullptr, block));

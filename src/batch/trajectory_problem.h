@@ -108,6 +108,12 @@ class TrajectoryProblem {
   int targets_multi_radar() const { return targets_multi_radar_; }
   int targets_skipped() const { return targets_skipped_; }
   int references_used() const { return references_used_; }
+  // Reference reports (SPEC §6) farther in time from every plot of their
+  // target than the clock-offset margin plus one grid interval: there the
+  // trajectory is the motion model's extrapolation alone, and a report
+  // says more of the reference file's clock than of the target. Excluded
+  // and counted; with none left, the file is refused (InputError).
+  int references_excluded() const { return references_excluded_; }
   int plots_excluded_abcm() const { return plots_excluded_abcm_; }
 
   // Target `target` (index into data().target_ids) at true time t (ECEF, m);
@@ -146,6 +152,8 @@ class TrajectoryProblem {
   // The fast path's parameter blocks: per radar with plots its biases, then
   // its clock offset (TrajectoryNormalEquations' slots).
   std::vector<double*> FastPathBlocks() const;
+  // Fills references_ and references_excluded_ (see references_excluded()).
+  void SelectReferences(const CalibrationData& data, const std::vector<ReferencePoint>& given, double reach_s);
 
   const CalibrationData& data_;
   const BatchOptions options_;
@@ -170,6 +178,8 @@ class TrajectoryProblem {
   int targets_multi_radar_ = 0;
   int targets_skipped_ = 0;
   int references_used_ = 0;
+  int references_excluded_ = 0;
+  std::vector<ReferencePoint> references_;  // the reports used (SelectReferences)
   int plots_excluded_abcm_ = 0;
 };
 

@@ -26,10 +26,13 @@ DEFINE_string(formulation, "ml",
 DEFINE_double(trajectory_interval_s, 0.0,
               "trajectory: T, the interval on which each target's white acceleration is held "
               "constant (s). 0: the smallest radar scan interval of the log (per radar the median "
-              "spacing of its stamps). A simulated problem's scan_interval_s makes the model exact.");
+              "spacing of its stamps). A simulated problem's scan_interval_s makes the model exact. "
+              "At most 4 intervals per distinct plot time (and 1e6): shorter is refused.");
 DEFINE_string(reference, "",
               "trajectory: reference.csv (SPEC §6) of reference targets (ADS-B, AIS, GNSS): each "
-              "report ties its target's trajectory at that true time to the reported position.");
+              "report ties its target's trajectory at that true time to the reported position. "
+              "Reports farther in time from their target's plots than the clock-offset margin plus "
+              "one interval are excluded and counted; a file with none left is refused.");
 DEFINE_string(fusion_center, "",
               "trajectory: lat_deg,lon_deg,height_m of the ENU frame the targets' motion noise is "
               "stated in (SPEC §5.2). Default: the first radar's position at its first plot.");
@@ -48,7 +51,8 @@ DEFINE_int32(max_iterations, 500, "Maximum Levenberg-Marquardt iterations.");
 DEFINE_string(loss, "none", "Robust loss on the data residuals: none, huber or cauchy (Ceres' losses).");
 DEFINE_double(loss_scale, 3.0,
               "Scale of the robust loss in whitened units: a plot (ML) or pair (pairwise) whose "
-              "whitened residual norm exceeds it is down-weighted and listed in the report.");
+              "whitened residual norm exceeds it is down-weighted; the report lists the (target, instant) "
+              "groups whose weight fell below 0.5 (Cauchy: norm beyond the scale, Huber: beyond twice it).");
 DEFINE_double(abcm_max_elevation_deg, radreg::kDefaultAbcmMaxElevationDeg,
               "ABCM only: plots above this elevation are excluded (the ABCM fails near the zenith) "
               "and counted in the report.");
@@ -89,6 +93,12 @@ void CalibrateOptions::Check() const {
     throw UsageError("--abcm_max_elevation_deg must be in (0, 90]");
   if (!(batch.trajectory.interval_s >= 0 && std::isfinite(batch.trajectory.interval_s)))
     throw UsageError("--trajectory_interval_s must be >= 0 (0: derived from the log)");
+  // Beyond ~1e6 s (11.6 days) an interval is one constant velocity over any
+  // sortie, and the trajectory basis's T² terms leave double range near
+  // 1e154 s.
+  if (batch.trajectory.interval_s > 1e6)
+    throw UsageError("--trajectory_interval_s must be at most 1e6 s (a longer one is a constant velocity "
+                     "over any log)");
   if (!reference_path.empty() && batch.formulation != Formulation::kTrajectory)
     throw UsageError("--reference needs --formulation trajectory");
   if (batch.formulation == Formulation::kTrajectory && batch.loss != LossKind::kNone)
@@ -201,8 +211,9 @@ CalibrateOptions FromFlags(bool observe) {
     if (std::sscanf(FLAGS_fusion_center.c_str(), "%lf,%lf,%lf%c", &g.lat_deg, &g.lon_deg, &g.height_m,
                     &extra) != 3 ||
         !std::isfinite(g.lat_deg) || !std::isfinite(g.lon_deg) || !std::isfinite(g.height_m) ||
-        std::abs(g.lat_deg) > 90.0)
-      throw UsageError("--fusion_center: expected lat_deg,lon_deg,height_m, got \"" + FLAGS_fusion_center + "\"");
+        std::abs(g.lat_deg) > 90.0 || std::abs(g.lon_deg) > 360.0 || std::abs(g.height_m) > 1e7)
+      throw UsageError("--fusion_center: expected lat_deg,lon_deg,height_m (|lat| <= 90, |lon| <= 360, "
+                       "|height| <= 1e7 m), got \"" + FLAGS_fusion_center + "\"");
     o.batch.trajectory.frame_origin = g;
   }
   const bool trajectory = o.batch.formulation == Formulation::kTrajectory;

@@ -51,4 +51,10 @@ Geodetic LocalEnuFrame::GeodeticFromEnu(const Eigen::Vector3d& enu) const {
   return GeodeticFromEcef(EcefFromEnu(enu));
 }
 
+double Wgs84SemiMajorAxis() { return Wgs84().EquatorialRadius(); }
+double Wgs84EccentricitySquared() {
+  const double f = Wgs84().Flattening();
+  return f * (2.0 - f);
+}
+
 }  // namespace radreg

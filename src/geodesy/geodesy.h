@@ -5,6 +5,8 @@
 #ifndef RADREG_GEODESY_GEODESY_H_
 #define RADREG_GEODESY_GEODESY_H_
 
+#include <cmath>
+
 #include <Eigen/Core>
 
 namespace radreg {
@@ -22,6 +24,44 @@ Eigen::Vector3d EcefFromGeodetic(const Geodetic& g);
 
 // Geodetic position of an ECEF point (metres).
 Geodetic GeodeticFromEcef(const Eigen::Vector3d& ecef);
+
+// WGS-84's semi-major axis (m) and first eccentricity squared, as
+// GeographicLib has them.
+double Wgs84SemiMajorAxis();
+double Wgs84EccentricitySquared();
+
+// Geodetic latitude and longitude (radians) of an ECEF point, for any
+// scalar type (the one conversion a residual functor needs, so templated
+// here rather than taken from GeographicLib): λ = atan2(y, x) and L the
+// fixed point of L <- atan2(z + e² N(L) sin L, p), p = sqrt(x² + y²),
+// N(L) = a / sqrt(1 - e² sin² L), which contracts by about e² (0.0067)
+// per step and holds at the poles; started at lat_guess (radians). Four
+// steps from a guess within 1e-6 rad agree with GeographicLib to 1e-14 rad
+// (tests/geodesy/geodesy_test.cc). At p = 0 exactly the longitude is
+// undefined and lon_at_pole is returned.
+template <typename T>
+void LatLonFromEcef(const Eigen::Matrix<T, 3, 1>& ecef, const T& lat_guess, const T& lon_at_pole, T* lat,
+                    T* lon) {
+  using std::atan2;
+  using std::sin;
+  using std::sqrt;
+  static const double a = Wgs84SemiMajorAxis(), e2 = Wgs84EccentricitySquared();
+  const T p2 = ecef.x() * ecef.x() + ecef.y() * ecef.y();
+  if (!(p2 > T(0.0))) {
+    *lon = lon_at_pole;
+    *lat = ecef.z() >= T(0.0) ? T(1.5707963267948966) : T(-1.5707963267948966);
+    return;
+  }
+  const T p = sqrt(p2);
+  *lon = atan2(ecef.y(), ecef.x());
+  T l = lat_guess;
+  for (int k = 0; k < 4; ++k) {
+    const T s = sin(l);
+    const T n = T(a) / sqrt(T(1.0) - T(e2) * s * s);
+    l = atan2(ecef.z() + T(e2) * n * s, p);
+  }
+  *lat = l;
+}
 
 // T(L, λ) of eq. 8: columns are the East, North and Up unit vectors at the
 // point, so X_ecef = X_s + T x_enu (eq. 7). Taken from GeographicLib's

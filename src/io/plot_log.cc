@@ -37,6 +37,11 @@ int IndexOf(const std::string& id, std::vector<std::string>* ids,
   return i;
 }
 
+std::string RangeBelowMinimum(const std::string& value) {
+  return "range below " + FormatDouble(kMinPlotRangeM) + " m " + value +
+         " (a radar cannot measure a target inside its own antenna)";
+}
+
 // The azimuth to write, in degrees within [0, 360).
 double AzimuthDegreesForFile(double azimuth_rad) {
   double deg = DegreesForFile(WrapTwoPi(azimuth_rad));
@@ -73,6 +78,7 @@ PlotLog ReadPlotLog(const std::string& path) {
 
     const double range_m = csv.Number(c_range);
     if (range_m < 0.0) csv.Fail(c_range, "negative range " + Quoted(csv.Field(c_range)));
+    if (!(range_m >= kMinPlotRangeM)) csv.Fail(c_range, RangeBelowMinimum(Quoted(csv.Field(c_range))));
     const double azimuth_deg = csv.Number(c_azimuth);  // any finite value, wrapped below
     const double elevation_deg = csv.Number(c_elevation);
     if (std::abs(elevation_deg) > 90.0) {
@@ -143,6 +149,9 @@ void WritePlotLog(const std::string& path, const PlotLog& log) {
       }
       // Never write what ReadPlotLog would reject.
       if (p.measured.range < 0.0) fail(index, "range_m", "negative range " + FormatDouble(p.measured.range));
+      if (!(p.measured.range >= kMinPlotRangeM)) {
+        fail(index, "range_m", RangeBelowMinimum("(" + FormatDouble(p.measured.range) + ")"));
+      }
       if (std::abs(p.measured.elevation) > DegToRad(90.0)) {
         fail(index, "elevation_deg", "elevation outside [-90, 90] degrees (" +
                                          FormatDouble(RadToDeg(p.measured.elevation)) + ")");

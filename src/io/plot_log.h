@@ -6,7 +6,8 @@
 // (all three present and non-empty on a row: unstabilised platform).
 // Errors (InputError, "<file>:<line>: <column>: <what>"): a missing
 // required column, a non-number, NaN or inf, elevation outside ±90°, a
-// negative range, a latitude outside ±90°, a bad identifier, an empty file
+// negative range or one below kMinPlotRangeM (0, -0, a subnormal number),
+// a latitude outside ±90°, a bad identifier, an empty file
 // (no plots), a row with too few fields.
 #ifndef RADREG_IO_PLOT_LOG_H_
 #define RADREG_IO_PLOT_LOG_H_
@@ -16,6 +17,13 @@
 #include "data/plot.h"
 
 namespace radreg {
+
+// The smallest range a plot may have. A radar cannot measure a target
+// closer than its own antenna (a metre or more; the blind range of a pulse
+// radar, c·τ/2, is 15 m for a 0.1 µs pulse), and the model's direction is
+// undefined at range 0: a plot with r_m = 0 or a denormal range is not a
+// measurement but a bad record, and one such plot moves every estimate.
+inline constexpr double kMinPlotRangeM = 1.0;
 
 PlotLog ReadPlotLog(const std::string& path);
 

@@ -186,7 +186,8 @@ json ReportToJson(const CalibrationResult& r, const ReportContext& c) {
         {"targets", t.targets},
         {"targets_seen_by_two_radars", t.targets_multi_radar},
         {"targets_skipped", t.targets_skipped},
-        {"reference_reports_used", t.references_used}};
+        {"reference_reports_used", t.references_used},
+        {"reference_reports_excluded", t.references_excluded}};
   }
   j["parameters"] = r.space.names;
   json cov = json::array();

@@ -1,11 +1,13 @@
 // Maximum-likelihood residual of one plot (any number of radars/targets).
 //
-//   e = [ (r_m - r̂) / σr,  wrap(θ_m - θ̂) / σθ,  (ε_m - ε̂) / σε ]
+//   e = [ (r_m - r̂) / σr,  Δθ / σθ,  Δε / σε ],
+//   (Δθ, Δε) = DirectionResidual((θ_m, ε_m), (θ̂, ε̂)) (model/direction.h)
 //   (r̂, θ̂, ε̂) = Model::Predict(T(L, λ)^T (X_target - X_s), β)
 //
 // Parameters: the radar's bias block β (7, model/bias.h) and the target
 // position block (InstantPosition, 3: ECEF offset from an anchor, m).
-// The azimuth difference is wrapped to (-π, π]. Whitening by the radar's
+// (Δθ, Δε) is (wrap(θ_m - θ̂), ε_m - ε̂) except across the zenith fold,
+// where it compares the same line of sight. Whitening by the radar's
 // σ happens inside (as Ceres' robot_pose_mle does). The target blocks go in
 // Ceres' first elimination group so a Schur solver eliminates them.
 #ifndef RADREG_RESIDUALS_ML_RESIDUAL_H_
@@ -15,6 +17,7 @@
 
 #include "batch/plot_geometry.h"
 #include "model/angles.h"
+#include "model/direction.h"
 #include "residuals/plot_models.h"
 #include "residuals/target_position.h"
 
@@ -26,8 +29,11 @@ namespace radreg {
 template <typename T, class Plot>
 void MlWhitenedResidual(const Plot& g, const Polar<T>& predicted, T* residual) {
   residual[0] = (T(g.measured.range) - predicted.range) / g.sigma[0];
-  residual[1] = WrapPi(T(g.measured.azimuth) - predicted.azimuth) / g.sigma[1];
-  residual[2] = (T(g.measured.elevation) - predicted.elevation) / g.sigma[2];
+  T d_azimuth, d_elevation;
+  DirectionResidual(T(g.measured.azimuth), T(g.measured.elevation), predicted.azimuth, predicted.elevation,
+                    &d_azimuth, &d_elevation);
+  residual[1] = d_azimuth / g.sigma[1];
+  residual[2] = d_elevation / g.sigma[2];
 }
 
 template <class Model, class Position = InstantPosition>

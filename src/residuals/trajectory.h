@@ -34,8 +34,8 @@
 // simulator's ships (piecewise-quadratic, acceleration jumping every scan
 // interval) the error at a time δ from a sample is ≲ |Δa| h δ / 4 (h the
 // sample spacing, Δa the acceleration jump). Beyond the first and last
-// samples it extends linearly with the end slope. T(L, λ) is eq. 8 of the
-// interpolated latitude and longitude.
+// samples it extends linearly with the end slope. T(L, λ) is eq. 8 at the
+// latitude and longitude of the interpolated position (LatLonFromEcef).
 #ifndef RADREG_RESIDUALS_TRAJECTORY_H_
 #define RADREG_RESIDUALS_TRAJECTORY_H_
 
@@ -47,16 +47,13 @@
 #include <ceres/jet.h>
 #include <Eigen/Core>
 
+#include "geodesy/geodesy.h"
+#include "model/direction.h"
 #include "model/measurement.h"
 #include "model/polar.h"
 
 namespace radreg {
 
-inline double ScalarPart(double x) { return x; }
-template <typename T, int N>
-double ScalarPart(const ceres::Jet<T, N>& x) {
-  return ScalarPart(x.a);
-}
 
 class WhiteAccelerationGrid {
  public:
@@ -230,7 +227,8 @@ class RadarTrack {
 
   RadarTrack() = default;
   // samples: sorted by time, distinct times. Heading is unwrapped here.
-  explicit RadarTrack(const std::vector<Sample>& samples) {
+  // origin_ecef: the point the samples' ecef_relative are relative to.
+  RadarTrack(const std::vector<Sample>& samples, const Eigen::Vector3d& origin_ecef) : origin_ecef_(origin_ecef) {
     for (const Sample& s : samples) {
       times_.push_back(s.time_s);
       values_.push_back({s.ecef_relative.x(), s.ecef_relative.y(), s.ecef_relative.z(), s.lat_rad,
@@ -259,7 +257,15 @@ class RadarTrack {
     T v[kChannels];
     Interpolate(t, v);
     *ecef_relative = Vec3<T>(v[0], v[1], v[2]);
-    *ecef_from_enu = EcefFromEnuRotationAt(v[3], v[4]);
+    // T(L, λ) at the interpolated position itself (the frame is a function
+    // of where the radar is, as the simulator and the per-plot geometry have
+    // it): interpolating latitude and longitude instead breaks where the
+    // longitude turns by 180° (a track across a pole), and between samples
+    // near it even its unwrapped value is no position's. The interpolated
+    // latitude is the iteration's start.
+    T lat, lon;
+    LatLonFromEcef(Vec3<T>(*ecef_relative + origin_ecef_.cast<T>()), v[3], v[4], &lat, &lon);
+    *ecef_from_enu = EcefFromEnuRotationAt(lat, lon);
     for (int c = 0; c < 3; ++c) attitude[c] = v[5 + c];
   }
 
@@ -306,6 +312,7 @@ class RadarTrack {
            h1 / (h2 * (h1 + h2)) * y(k + 1);
   }
 
+  Eigen::Vector3d origin_ecef_ = Eigen::Vector3d::Zero();
   std::vector<double> times_;
   std::vector<std::array<double, kChannels>> values_;
   std::vector<std::array<double, kChannels>> slopes_;

@@ -4,7 +4,8 @@
 //   τ = time_s - Δt                      the plot's true time
 //   X_s(τ), T(τ), attitude(τ)             the radar's pose, from its own track
 //   x_enu = T(τ)ᵀ (X_f + R_f (anchor + p(τ)) - X_s(τ))
-//   e = [ (r_m - r̂) / σr, wrap(θ_m - θ̂) / σθ, (ε_m - ε̂) / σε ],  (r̂, θ̂, ε̂) = Model(x_enu, β)
+//   e = [ (r_m - r̂) / σr, Δθ / σθ, Δε / σε ],  (r̂, θ̂, ε̂) = Model(x_enu, β),
+//   (Δθ, Δε) = DirectionResidual (model/direction.h: the zenith fold and the azimuth wrap)
 //
 // with p(τ) the target's position in the fusion-centre ENU frame (origin X_f,
 // ENU->ECEF rotation R_f) relative to an anchor, linear in the trajectory
@@ -42,6 +43,7 @@
 #include "batch/plot_geometry.h"
 #include "batch/trajectory_options.h"
 #include "model/angles.h"
+#include "model/direction.h"
 #include "residuals/plot_models.h"
 #include "residuals/trajectory.h"
 
@@ -78,8 +80,11 @@ class TrajectoryPlotMeasurement {
       predicted = Model::Predict(g_, x_enu, bias);
     }
     residual[0] = (T(g_.measured.range) - predicted.range) / g_.sigma[0];
-    residual[1] = WrapPi(T(g_.measured.azimuth) - predicted.azimuth) / g_.sigma[1];
-    residual[2] = (T(g_.measured.elevation) - predicted.elevation) / g_.sigma[2];
+    T d_azimuth, d_elevation;
+    DirectionResidual(T(g_.measured.azimuth), T(g_.measured.elevation), predicted.azimuth,
+                      predicted.elevation, &d_azimuth, &d_elevation);
+    residual[1] = d_azimuth / g_.sigma[1];
+    residual[2] = d_elevation / g_.sigma[2];
     return true;
   }
 

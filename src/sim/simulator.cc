@@ -15,6 +15,7 @@
 #include "io/sensors_io.h"
 #include "io/truth_io.h"
 #include "model/angles.h"
+#include "model/direction.h"
 #include "model/measurement.h"
 #include "sim/motion.h"
 #include "sim/random.h"
@@ -204,6 +205,9 @@ SimulatedRun Simulate(const Problem& problem, int run, const SimulationOptions& 
           ++out.dropped_beyond_max_range[i];
           continue;
         }
+        // A radar reports a direction: past the zenith (or nadir) the same
+        // line of sight with the elevation in [-90°, 90°] (SPEC §3).
+        FoldDirection(&m.azimuth, &m.elevation);
         m.azimuth = WrapTwoPi(m.azimuth);
         PendingPlot p;
         p.plot.time_s = stamp;

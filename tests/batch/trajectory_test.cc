@@ -72,7 +72,7 @@ TEST(RadarTrack, ExactForQuadraticMotionAndContinuous) {
     s.lon_rad = 2.0 - 1e-6 * t;
     samples.push_back(s);
   }
-  const RadarTrack track(samples);
+  const RadarTrack track(samples, Eigen::Vector3d::Zero());
   for (double t = -1.0; t <= 31.0; t += 0.37) {
     Vec3<double> x;
     Mat3<double> r;
@@ -275,6 +275,66 @@ TEST(Trajectory, NoiseFreeAsynchronousRecovery) {
   ExpectRecovered(p, exact, 1e-9, 1e-9);
   EXPECT_NEAR(exact.time_offsets_s[0], kAsync.time_offset_s[0], 1e-9);
   EXPECT_NEAR(exact.time_offsets_s[1], kAsync.time_offset_s[1], 1e-9);
+}
+
+// The same asynchronous problem moved to the North Pole: R1 starts 220 m
+// short of it heading North at 10 m/s (so it crosses the pole after 22 s,
+// its longitude turning by 180°), R2 45 km away; the targets fly in the
+// fusion-centre frame there. The radars' poses between their INS records
+// (at τ = stamp - Δt) come from the interpolated ECEF position, so the
+// model is as exact as at 40° N: every bias to 1e-9 and the offsets to
+// 1e-9 s from noise-free data, started at the true offsets (the common one
+// held there, as above). Interpolating latitude and longitude instead put
+// the biases 10σ off.
+TEST(Trajectory, NoiseFreeRecoveryAcrossTheNorthPole) {
+  Problem p = AsyncProblem(60);
+  p.fusion_center = {89.99, 0.0, 10.0};
+  p.radars[0].platform.initial_position = {89.998, 0.0, 10.0};
+  p.radars[0].platform.enu_velocity_mps = {0.0, 10.0, 0.0};
+  p.radars[1].platform.initial_position = {89.6, 30.0, 10.0};
+  const AsyncRun run = SimulateAsync(p, kAsync, false, false);
+  // R1 does cross the pole: its logged longitude turns by about 180°.
+  double lon_min = 1e9, lon_max = -1e9, lat_max = -90;
+  for (const Plot& pl : run.plots.plots) {
+    if (pl.radar != 0) continue;
+    const double lon = std::remainder(pl.radar_position.lon_deg, 360.0);
+    lon_min = std::min(lon_min, std::abs(lon));
+    lon_max = std::max(lon_max, std::abs(lon));
+    lat_max = std::max(lat_max, pl.radar_position.lat_deg);
+  }
+  ASSERT_LT(lon_min, 1.0);
+  ASSERT_GT(lon_max, 179.0);
+  ASSERT_GT(lat_max, 89.999);
+  const Sensors s = Unconstrained(p, {kYaw, kPitch, kRoll});
+  const CalibrationData data = PrepareCalibrationData(run.plots, s);
+  // R1's pose between its records: the frame at the interpolated position
+  // is the exact one there, while the frame of the interpolated latitude and
+  // longitude is far off in the interval across the pole.
+  {
+    const TrajectoryProblem tp(data, s, TrajectoryOptionsFor(p), std::vector<BiasVector>(2, BiasVector{}),
+                               kAsync.time_offset_s);
+    const RadarTrack& track = tp.track(0);
+    double worst_new = 0, worst_lat_lon = 0;
+    for (double t = 0.1; t < 60.0; t += 0.2) {
+      Vec3<double> x;
+      Mat3<double> frame;
+      double att[3];
+      track.At(t, &x, &frame, att);
+      const Eigen::Matrix3d exact = EcefFromEnuRotation(GeodeticFromEcef(x + tp.frame().origin_ecef));
+      double v[RadarTrack::kChannels];
+      track.Interpolate(t, v);
+      worst_new = std::max(worst_new, (frame - exact).norm());
+      worst_lat_lon = std::max(worst_lat_lon, (EcefFromEnuRotationAt(v[3], v[4]) - exact).norm());
+    }
+    EXPECT_LT(worst_new, 1e-9);
+    EXPECT_GT(worst_lat_lon, 1e-2);  // what the old interpolation did
+  }
+  const CalibrationResult r =
+      RunBatch(data, s, TrajectoryOptionsFor(p), true, std::vector<BiasVector>(2, BiasVector{}), kAsync.time_offset_s);
+  ASSERT_TRUE(r.converged) << r.termination;
+  ExpectRecovered(p, r, 1e-9, 1e-9);
+  EXPECT_NEAR(r.time_offsets_s[0], kAsync.time_offset_s[0], 1e-9);
+  EXPECT_NEAR(r.time_offsets_s[1], kAsync.time_offset_s[1], 1e-9);
 }
 
 // Manoeuvring targets and ships (process noise on), no measurement noise,

@@ -19,6 +19,7 @@
 #include "geodesy/geodesy.h"
 #include "io/sensors_io.h"
 #include "model/angles.h"
+#include "model/direction.h"
 #include "model/measurement.h"
 #include "sim/motion.h"
 #include "sim/random.h"
@@ -84,6 +85,7 @@ inline AsyncRun SimulateAsync(const Problem& p, const AsyncSpec& a, bool measure
           m.azimuth += radar.sensor.sigma_azimuth_rad * noise.Gaussian();
           m.elevation += radar.sensor.sigma_elevation_rad * noise.Gaussian();
         }
+        FoldDirection(&m.azimuth, &m.elevation);  // as the simulator (SPEC §3)
         m.azimuth = WrapTwoPi(m.azimuth);
         Plot plot;
         plot.time_s = stamp;

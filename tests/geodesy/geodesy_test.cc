@@ -3,6 +3,7 @@
 #include <cmath>
 #include <random>
 
+#include <ceres/jet.h>
 #include <gtest/gtest.h>
 
 #include "model/angles.h"
@@ -52,6 +53,43 @@ TEST(Geodesy, LocalEnuFrameIsARigidMap) {
   EXPECT_LT(frame.EnuFromEcef(frame.origin_ecef()).norm(), 1e-9);
   // Up at the origin points away from the Earth's centre, roughly.
   EXPECT_GT(frame.ecef_from_enu().col(2).dot(frame.origin_ecef().normalized()), 0.99);
+}
+
+// The templated latitude/longitude of an ECEF point (the trajectory
+// formulation's radar frame) agrees with GeographicLib to 1e-14 rad from a
+// guess 1e-6 rad off (the interpolated latitude is closer), at every latitude including the poles' neighbourhood,
+// and its Jet derivative is that of the exact conversion (checked against a
+// central difference of GeographicLib in this test only).
+TEST(Geodesy, TemplatedLatLonMatchesGeographicLib) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> lon_u(-180.0, 180.0), h_u(-100.0, 12000.0);
+  for (double lat : {-90.0, -89.9999999, -60.0, 0.0, 1e-9, 40.0, 89.99, 89.9999999, 90.0}) {
+    for (int k = 0; k < 5; ++k) {
+      const Geodetic g{lat, lon_u(rng), h_u(rng)};
+      const Eigen::Vector3d x = EcefFromGeodetic(g);
+      const Geodetic back = GeodeticFromEcef(x);
+      double l = 0, o = 0;
+      LatLonFromEcef(x, DegToRad(back.lat_deg) + 1e-6, 0.0, &l, &o);
+      EXPECT_NEAR(l, DegToRad(back.lat_deg), 1e-14) << lat;  // 6e-8 m
+      if (std::abs(lat) < 90.0) {
+        EXPECT_NEAR(std::remainder(o - DegToRad(back.lon_deg), 2 * kPi), 0.0, 1e-12 / std::cos(DegToRad(lat)))
+            << lat;
+      }
+    }
+  }
+  using J = ceres::Jet<double, 3>;
+  const Eigen::Vector3d x = EcefFromGeodetic({89.99, 30.0, 10.0});
+  const Eigen::Matrix<J, 3, 1> xj(J(x[0], 0), J(x[1], 1), J(x[2], 2));
+  J l, o;
+  LatLonFromEcef(xj, J(DegToRad(89.99)), J(0.0), &l, &o);
+  for (int c = 0; c < 3; ++c) {
+    const double step = 1e-3;
+    Eigen::Vector3d a = x, b = x;
+    a[c] += step;
+    b[c] -= step;
+    const double dl = DegToRad(GeodeticFromEcef(a).lat_deg - GeodeticFromEcef(b).lat_deg) / (2 * step);
+    EXPECT_NEAR(l.v[c], dl, 1e-12) << c;
+  }
 }
 
 }  // namespace

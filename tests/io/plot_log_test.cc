@@ -45,7 +45,7 @@ TEST(PlotLog, ReadsColumnsInAnyOrderWithCommentsAndExtraColumns) {
                                      "R2,12,T1,5,2,90,60000,10,116,40\n"
                                      "# a comment between rows\n"
                                      "R1,x,T2,5,-1.5,180,70000,12.5,115.8,40.4\n"
-                                     "R2,,T2,10,0,0,0,11,116.5,-40\n");
+                                     "R2,,T2,10,0,0,1,11,116.5,-40\n");
   const PlotLog log = ReadPlotLog(path);
   EXPECT_EQ(log.source, path);
   ASSERT_EQ(log.plots.size(), 3u);
@@ -72,7 +72,7 @@ TEST(PlotLog, ReadsColumnsInAnyOrderWithCommentsAndExtraColumns) {
   EXPECT_EQ(log.plots[1].radar_position.height_m, 12.5);
   EXPECT_EQ(log.plots[2].line, 6);
   EXPECT_EQ(log.plots[2].radar, 0);
-  EXPECT_EQ(log.plots[2].measured.range, 0.0);  // zero range is allowed
+  EXPECT_EQ(log.plots[2].measured.range, 1.0);  // the smallest range allowed (kMinPlotRangeM)
   EXPECT_EQ(log.plots[2].radar_position.lat_deg, -40.0);
 }
 
@@ -200,6 +200,36 @@ TEST(PlotLog, NegativeRangeIsAnError) {
   TempDir dir;
   const std::string path = WriteText(dir, "plots.csv", OneRow("0,R1,T1,-0.5,10,1,40,116,10"));
   EXPECT_TRUE(ThrowsInputError([&] { ReadPlotLog(path); }, {path + ":2: range_m: negative range \"-0.5\""}));
+}
+
+// A range of 0, -0 or a subnormal number is not a measurement: with one such
+// plot the calibration "converged" with estimates 176σ off.
+TEST(PlotLog, RangeBelowOneMetreIsAnError) {
+  TempDir dir;
+  for (const std::string r : {"0", "-0", "1e-320", "0.999"}) {
+    const std::string path = WriteText(dir, "plots.csv", std::string(kHeader) + "\n" + kRow + "\n0,R2,T1," + r +
+                                                             ",10,1,40,116,10\n");
+    EXPECT_TRUE(ThrowsInputError([&] { ReadPlotLog(path); },
+                                 {path + ":3: range_m: range below 1 m \"" + r + "\"",
+                                  "inside its own antenna"}))
+        << r;
+  }
+  const std::string path = WriteText(dir, "plots.csv", OneRow("0,R1,T1,1,10,1,40,116,10"));
+  EXPECT_NO_THROW(ReadPlotLog(path));
+}
+
+TEST(PlotLog, WriterRefusesARangeBelowOneMetre) {
+  TempDir dir;
+  PlotLog log;
+  log.radar_ids = {"R1"};
+  log.target_ids = {"T1"};
+  Plot p;
+  p.radar = 0;
+  p.target = 0;
+  p.measured = {0.0, 0.1, 0.1};
+  log.plots.push_back(p);
+  const std::string path = dir.Sub("out.csv");
+  EXPECT_TRUE(ThrowsInputError([&] { WritePlotLog(path, log); }, {"range_m", "range below 1 m (0)"}));
 }
 
 TEST(PlotLog, LatitudeOutsideNinetyDegreesIsAnError) {
