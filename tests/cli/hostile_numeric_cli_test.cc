@@ -224,5 +224,23 @@ TEST(HostileNumericCli, RangeZeroIsAnInputError) {
   }
 }
 
+// --loss cauchy on clean data listed every group (200 of 200 on the
+// committed chen2012 run): Cauchy weighs every block below 1. Only weights
+// below 0.5 are listed, i.e. a whitened group residual s beyond the scale²
+// (9). A clean group's s after the fit is about χ² with 3 degrees of freedom
+// (6 residuals, 3 target coordinates): P(s > 9) = 0.029, 6 of 200 expected,
+// more than 20 is 6 binomial σ out.
+TEST(HostileNumericCli, CauchyOnCleanDataListsFewGroups) {
+  TempDir tmp;
+  const std::string report = tmp.Sub("r.json");
+  const Exit e = RunRadreg("calibrate --plots " + kPlots + " --sensors " + kSensors + " --loss cauchy --report " +
+                               report,
+                           tmp);
+  ASSERT_EQ(e.code, 0) << e.err;
+  const auto j = nlohmann::json::parse(ReadBytes(report));
+  EXPECT_LT(j["down_weighted"].size(), 20u);
+  for (const auto& d : j["down_weighted"]) EXPECT_LT(d["weight"].get<double>(), 0.5);
+}
+
 }  // namespace
 }  // namespace radreg
