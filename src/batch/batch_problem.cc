@@ -5,6 +5,8 @@
 #include <glog/logging.h>
 
 #include "batch/attitude_cache.h"
+#include "batch/information.h"
+#include "batch/pairwise_linearisation.h"
 #include "batch/ml_normal_equations.h"
 #include "batch/pairwise_normal_equations.h"
 #include "batch/parallel_for.h"
@@ -46,6 +48,16 @@ const char* LossName(LossKind l) {
     case LossKind::kCauchy: return "cauchy";
   }
   return "?";
+}
+
+const char* PairwiseGeometryName(PairwiseGeometry g) {
+  return g == PairwiseGeometry::kFused ? "fused" : "measured";
+}
+
+PairwiseGeometry ParsePairwiseGeometry(const std::string& s) {
+  if (s == "fused") return PairwiseGeometry::kFused;
+  if (s == "measured") return PairwiseGeometry::kMeasured;
+  throw InputError("--pairwise_geometry: expected fused or measured, got \"" + s + "\"");
 }
 
 LossKind ParseLoss(const std::string& s) {
@@ -130,6 +142,7 @@ BatchProblem::BatchProblem(const CalibrationData& data, const Sensors& sensors,
     AddPairwiseFast();
   }
   AddPriorsAndManifolds(sensors);
+  Relinearise();
 }
 
 BatchProblem::~BatchProblem() = default;
@@ -211,6 +224,16 @@ void BatchProblem::AddPairwise() {
       continue;
     }
     ++multi_radar_groups_;
+    if (FusedPairwise()) {
+      // The linear model, re-linearised by Relinearise().
+      std::vector<double*> blocks;
+      for (int m : usable) blocks.push_back(biases_[data_.plots[m].radar].data());
+      auto* cost = new LinearisedPairwiseResidual(n);
+      linearised_.push_back(cost);
+      data_blocks_.push_back({problem_->AddResidualBlock(cost, loss_.get(), blocks), -1, usable});
+      plots_used_ += n;
+      continue;
+    }
     std::vector<PlotGeometry> members;
     std::vector<Eigen::Matrix3d> cov;
     for (int m : usable) {
@@ -254,6 +277,7 @@ void BatchProblem::AddPairwiseFast() {
     return PlotEcefCovarianceAnalytic(g, biases_[g.radar].data(), attitude_cache_->rotation(g.radar));
   };
   auto pair_whitening = [&](int a, int b) { return Whitening3(covariance(a) + covariance(b)); };
+  const bool fused = FusedPairwise();
   auto group_whitening = [&](int first, int n) {
     // Stacked differences against the first radar share its noise.
     std::vector<Eigen::Matrix3d> cov;
@@ -269,23 +293,39 @@ void BatchProblem::AddPairwiseFast() {
   if (!loss_) {
     // Every pair in one cost function (batch/pairwise_normal_equations.h).
     if (spans.empty()) return;
-    auto* all = new PairwiseNormalEquations(data_, options_.model, options_.threads);
+    auto* all = new PairwiseNormalEquations(data_, options_.model, options_.threads, fused);
     std::vector<std::pair<int, int>> pairs;
     for (const auto& [first, n] : spans) {
       if (n == 2) {
         pairs.emplace_back(members[first], members[first + 1]);
       } else {
         all->AddGroup(std::vector<int>(members.begin() + first, members.begin() + first + n),
-                      group_whitening(first, n));
+                      fused ? Eigen::MatrixXd() : group_whitening(first, n));
       }
     }
-    all->AddPairs(std::move(pairs), pair_whitening);
+    if (fused) {
+      all->AddPairs(std::move(pairs), nullptr);
+    } else {
+      all->AddPairs(std::move(pairs), pair_whitening);
+    }
     all->Finish();
     problem_->AddResidualBlock(all, nullptr, BiasBlocks(all->slot_radars()));
     pairwise_normal_ = all;
     return;
   }
-  // A robust loss: one analytic residual block per group, in group order.
+  // A robust loss: one residual block per group, in group order.
+  if (fused) {
+    // The linear model, re-linearised by Relinearise().
+    for (const auto& [first, n] : spans) {
+      std::vector<int> usable(members.begin() + first, members.begin() + first + n);
+      std::vector<double*> blocks;
+      for (int m : usable) blocks.push_back(biases_[data_.plots[m].radar].data());
+      auto* cost = new LinearisedPairwiseResidual(n);
+      linearised_.push_back(cost);
+      data_blocks_.push_back({problem_->AddResidualBlock(cost, loss_.get(), blocks), -1, std::move(usable)});
+    }
+    return;
+  }
   std::vector<Eigen::Matrix3d> whitening(spans.size());
   constexpr long kChunk = 4096;
   ParallelForChunks(ChunkCount(static_cast<long>(spans.size()), kChunk), options_.threads, [&](int c) {
@@ -346,6 +386,11 @@ ceres::Solver::Summary BatchProblem::Solve() {
   // polish below takes both to the minimum.
   if (ml_normal_ != nullptr || pairwise_normal_ != nullptr)
     o.initial_trust_region_radius = kFastPathInitialTrustRegionRadius;
+  if (FusedPairwise()) {
+    // A linear model each outer iteration (every path alike).
+    o.initial_trust_region_radius = kFastPathInitialTrustRegionRadius;
+    return SolveFusedPairwise(o);
+  }
   ceres::Solver::Summary summary;
   ceres::Solve(o, problem_.get(), &summary);
   // Then to the minimum itself (problem_blocks.h: LM stops where the cost
@@ -364,6 +409,112 @@ void BatchProblem::SetBiases(const std::vector<BiasVector>& biases) {
     for (int b = 0; b < kNumBiases; ++b)
       if (!fixed_[r][b]) biases_[r][b] = biases[r][b];
   if (attitude_cache_) attitude_cache_->Update();
+  Relinearise();
+}
+
+void BatchProblem::Relinearise() {
+  if (!FusedPairwise()) return;
+  if (pairwise_normal_ != nullptr) {
+    std::vector<const double*> slots;
+    for (int r : pairwise_normal_->slot_radars()) slots.push_back(biases_[r].data());
+    pairwise_normal_->Relinearise(slots.data());
+    return;
+  }
+  if (attitude_cache_) attitude_cache_->Update();
+  auto one = [&](size_t i) {
+    const std::vector<int>& plots = data_blocks_[i].plots;
+    std::vector<const PlotGeometry*> members;
+    std::vector<const double*> bias;
+    std::vector<const AttitudeRotation*> cached;
+    for (int m : plots) {
+      const PlotGeometry& g = data_.plots[m];
+      members.push_back(&g);
+      bias.push_back(biases_[g.radar].data());
+      if (attitude_cache_) cached.push_back(attitude_cache_->rotation(g.radar));
+    }
+    GroupLinearisation lin =
+        options_.reference_autodiff
+            ? WithModel(options_.model,
+                        [&](auto model) { return LineariseGroupReference<decltype(model)>(members, bias); })
+            : WithAnalyticModel(options_.model, [&](auto model) {
+                return LineariseGroupFused<decltype(model)>(members, bias, cached);
+              });
+    linearised_[i]->Set(std::move(lin), bias);
+  };
+  if (options_.reference_autodiff) {
+    // The reference: serially, as radreg before the fast path.
+    for (size_t i = 0; i < data_blocks_.size(); ++i) one(i);
+    return;
+  }
+  constexpr long kChunk = 1024;
+  ParallelForChunks(ChunkCount(static_cast<long>(data_blocks_.size()), kChunk), options_.threads, [&](int c) {
+    const size_t end = std::min(data_blocks_.size(), static_cast<size_t>(c + 1) * kChunk);
+    for (size_t i = static_cast<size_t>(c) * kChunk; i < end; ++i) one(i);
+  });
+}
+
+ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Options& o) {
+  // Each outer iteration: the linear model at the current biases (set by
+  // the constructor, SetBiases or the previous iteration) solved by LM and
+  // the polish (its exact minimum: the Gauss-Newton step with W and J̃
+  // held, the priors and held biases as Ceres has them), then re-linearised
+  // at the new biases. Stops at the fixed point (batch_problem.h).
+  ceres::Solver::Summary total;
+  bool have_total = false;
+  bool converged = false;
+  double last_step = 0.0;
+  pairwise_outer_iterations_ = 0;
+  for (int outer = 0; outer < kMaxPairwiseOuterIterations; ++outer) {
+    const std::vector<BiasVector> before = biases_;
+    const BiasInformation info = ComputeBiasInformation(*this);
+    ceres::Solver::Summary summary;
+    ceres::Solve(o, problem_.get(), &summary);
+    ++pairwise_outer_iterations_;
+    if (!have_total) {
+      total = summary;
+      have_total = true;
+    } else {
+      const double initial = total.initial_cost;
+      // Iteration 0 of a later solve is the previous one's end.
+      std::vector<ceres::IterationSummary> iterations = std::move(total.iterations);
+      iterations.insert(iterations.end(), summary.iterations.begin() + (summary.iterations.empty() ? 0 : 1),
+                        summary.iterations.end());
+      total = summary;
+      total.iterations = std::move(iterations);
+      total.initial_cost = initial;
+    }
+    if (!summary.IsSolutionUsable()) break;
+    polish_ = PolishMinimum(problem_.get(), options_.threads);
+    Relinearise();
+    const int n = kNumBiases * static_cast<int>(biases_.size());
+    Eigen::VectorXd delta(n);
+    for (size_t r = 0; r < biases_.size(); ++r)
+      for (int b = 0; b < kNumBiases; ++b) delta[kNumBiases * r + b] = biases_[r][b] - before[r][b];
+    last_step = std::sqrt(std::max(0.0, delta.dot((info.data + info.prior) * delta)));
+    if (last_step < kPairwiseFixedPointTolerance) {
+      converged = true;
+      break;
+    }
+  }
+  solved_ = true;
+  if (attitude_cache_) attitude_cache_->Update();
+  if (total.IsSolutionUsable()) {
+    // The cost at the solution is the re-linearised model's there.
+    double cost = 0.0;
+    problem_->Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+    total.final_cost = cost;
+    if (converged) {
+      total.termination_type = ceres::CONVERGENCE;
+      total.message = "pairwise (fused geometry): fixed point in " + std::to_string(pairwise_outer_iterations_) +
+                      " outer iterations; last: " + total.message;
+    } else {
+      total.termination_type = ceres::NO_CONVERGENCE;
+      total.message = "pairwise (fused geometry): no fixed point in " + std::to_string(pairwise_outer_iterations_) +
+                      " outer iterations (last step " + std::to_string(last_step) + " sigma)";
+    }
+  }
+  VLOG(1) << total.FullReport();
+  return total;
 }
 
 std::vector<double*> BatchProblem::BiasBlocks(const std::vector<int>& radars) {

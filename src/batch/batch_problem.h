@@ -84,6 +84,26 @@ ModelKind ParseModel(const std::string& s);
 const char* LossName(LossKind l);
 LossKind ParseLoss(const std::string& s);
 
+// Where the pairwise formulation evaluates each pair's (group's) weights
+// W and Jacobian ∂d/∂β (batch/pairwise_linearisation.h, docs/pairwise.md):
+//   kFused     at the noise-free measurement of the minimum-variance fused
+//              target under the current biases, re-evaluated at every outer
+//              iteration to the fixed point (consistent; the default);
+//   kMeasured  the paper's variant: W once at the measured plots and the
+//              start biases, ∂d/∂β at the measured plots (biased toward the
+//              start, and overconfident in pitch and roll).
+enum class PairwiseGeometry { kFused, kMeasured };
+const char* PairwiseGeometryName(PairwiseGeometry g);
+PairwiseGeometry ParsePairwiseGeometry(const std::string& s);  // throws InputError
+
+// Outer iterations of the fused pairwise geometry: stop when the last step,
+// in the information metric of the linear model it solved (ΔβᵀHΔβ, H with
+// the prior), is below kPairwiseFixedPointTolerance² (a step of 1e-8 σ);
+// a problem that does not get there in kMaxPairwiseOuterIterations is
+// reported as not converged.
+inline constexpr double kPairwiseFixedPointTolerance = 1e-8;
+inline constexpr int kMaxPairwiseOuterIterations = 100;
+
 // Elevation above which the ABCM is not used: its equivalent errors grow as
 // tan ε (eqs. 4-5, 1/(x² + y²)) and its neglected second-order terms as
 // tan² ε, so near the zenith the first-order model fails. Such plots are
@@ -105,6 +125,7 @@ struct BatchOptions {
   LossKind loss = LossKind::kNone;
   double loss_scale = 3.0;
   double abcm_max_elevation_deg = kDefaultAbcmMaxElevationDeg;
+  PairwiseGeometry pairwise_geometry = PairwiseGeometry::kFused;  // Formulation::kPairwise only
   TrajectoryOptions trajectory;  // Formulation::kTrajectory only
   // true: the auto-differentiated reference implementation (see above);
   // false: the fast path. Same results to rounding. (ML and pairwise.)
@@ -112,6 +133,7 @@ struct BatchOptions {
 };
 
 class AttitudeCache;
+class LinearisedPairwiseResidual;
 class MlNormalEquations;
 class PairwiseNormalEquations;
 
@@ -136,9 +158,10 @@ class BatchProblem {
   const std::vector<BiasVector>& biases() const { return biases_; }
   // Moves the problem to other biases (internal units, one block per radar;
   // fixed biases stay at the prior mean), e.g. to evaluate the information
-  // there. What depends on the biases alone (the attitude cache) is brought
-  // to them here; the set-up that the constructor derived from `start`
-  // (the ML anchors, the pairwise whitening) is not.
+  // there. What depends on the biases alone (the attitude cache, the fused
+  // pairwise linearisation) is brought to them here; the set-up that the
+  // constructor derived from `start` (the ML anchors, the measured-geometry
+  // pairwise whitening) is not.
   void SetBiases(const std::vector<BiasVector>& biases);
   const std::vector<std::array<bool, kNumBiases>>& fixed() const { return fixed_; }
 
@@ -174,6 +197,8 @@ class BatchProblem {
   int plots_used() const { return plots_used_; }
   int plots_excluded_abcm() const { return plots_excluded_abcm_; }
   int single_radar_groups() const { return single_radar_groups_; }
+  // Fused pairwise geometry: the outer iterations of the last Solve().
+  int pairwise_outer_iterations() const { return pairwise_outer_iterations_; }
   int multi_radar_groups() const { return multi_radar_groups_; }
 
   // Target positions (ECEF, m) of the ML target blocks, in block order.
@@ -184,6 +209,13 @@ class BatchProblem {
   void AddPairwise();
   void AddPairwiseFast();
   void AddPriorsAndManifolds(const Sensors& sensors);
+  bool FusedPairwise() const {
+    return options_.formulation == Formulation::kPairwise && options_.pairwise_geometry == PairwiseGeometry::kFused;
+  }
+  // Fused pairwise: every pair's and group's linear model brought to the
+  // current biases (the aggregated cost function's, or each block's).
+  void Relinearise();
+  ceres::Solver::Summary SolveFusedPairwise(const ceres::Solver::Options& o);
 
   const CalibrationData& data_;
   const BatchOptions options_;
@@ -197,6 +229,7 @@ class BatchProblem {
   std::vector<std::array<double, 3>> target_blocks_;     // storage of the target blocks
   std::vector<InstantPosition> positions_;
   std::vector<DataBlock> data_blocks_;
+  std::vector<LinearisedPairwiseResidual*> linearised_;  // fused per-block paths, as data_blocks_
   std::vector<ceres::ResidualBlockId> prior_blocks_;
   std::unordered_map<const double*, int> radar_of_block_;
   // The plots of a group the chosen model can use (counting the others).
@@ -220,6 +253,7 @@ class BatchProblem {
   int plots_excluded_abcm_ = 0;
   int single_radar_groups_ = 0;
   int multi_radar_groups_ = 0;
+  int pairwise_outer_iterations_ = 0;
 };
 
 }  // namespace radreg

@@ -6,6 +6,7 @@
 
 #include <glog/logging.h>
 
+#include "batch/pairwise_linearisation.h"
 #include "batch/parallel_for.h"
 #include "residuals/analytic_models.h"
 #include "residuals/pairwise_residual_analytic.h"
@@ -57,8 +58,13 @@ struct PairRows {
 
 }  // namespace
 
-PairwiseNormalEquations::PairwiseNormalEquations(const CalibrationData& data, ModelKind model, int threads)
-    : data_(data), model_(model), threads_(std::max(1, threads)), slot_of_radar_(data.radar_ids.size(), -1) {}
+PairwiseNormalEquations::PairwiseNormalEquations(const CalibrationData& data, ModelKind model, int threads,
+                                                 bool fused)
+    : data_(data),
+      model_(model),
+      threads_(std::max(1, threads)),
+      fused_(fused),
+      slot_of_radar_(data.radar_ids.size(), -1) {}
 
 PairwiseNormalEquations::Pair PairwiseNormalEquations::MakePair(int plot_a, int plot_b,
                                                                 const Eigen::Matrix3d& whitening) const {
@@ -91,7 +97,8 @@ void PairwiseNormalEquations::AddPairs(std::vector<std::pair<int, int>> plots,
     const size_t end = std::min(plots.size(), static_cast<size_t>(c + 1) * kChunk);
     for (size_t i = static_cast<size_t>(c) * kChunk; i < end; ++i) {
       const auto [a, b] = plots[i];
-      pairs_[first + i] = MakePair(a, b, whitening(a, b));
+      // Fused: the weights are the linearisation's (W unused, left identity).
+      pairs_[first + i] = MakePair(a, b, whitening ? whitening(a, b) : Eigen::Matrix3d::Identity());
     }
   });
 }
@@ -230,8 +237,99 @@ NormalEquations PairwiseNormalEquations::AccumulateModel(double const* const* bi
   return Reduce(sums, slots, jacobians);
 }
 
+template <class Model>
+NormalEquations PairwiseNormalEquations::AccumulateFused(double const* const* bias) const {
+  const int slots = static_cast<int>(slot_radars_.size());
+  std::vector<AttitudeRotation> rotations(slots);
+  for (int s = 0; s < slots; ++s) rotations[s] = AttitudeRotationAt(bias[s], ReportedAttitude{});
+  const int pair_chunks = ChunkCount(static_cast<long>(pairs_.size()), kPairsPerChunk);
+  const int group_chunks = ChunkCount(static_cast<long>(groups_.size()), kGroupsPerChunk);
+  std::vector<NormalEquationSums> sums(pair_chunks + group_chunks, NormalEquationSums(slots));
+  ParallelForChunks(pair_chunks + group_chunks, threads_, [&](int chunk) {
+    NormalEquationSums& out = sums[chunk];
+    if (chunk < pair_chunks) {
+      const long begin = chunk * kPairsPerChunk;
+      const long end = std::min<long>(begin + kPairsPerChunk, static_cast<long>(pairs_.size()));
+      std::vector<PairRows> stacks;
+      auto stack_for = [&](int sa, int sb) -> PairRows& {
+        for (PairRows& r : stacks)
+          if (r.slot_a == sa && r.slot_b == sb) return r;
+        stacks.emplace_back(sa, sb);
+        return stacks.back();
+      };
+      Eigen::Vector3d e;
+      PairJacobian ja, jb;
+      for (long i = begin; i < end; ++i) {
+        const Pair& p = pairs_[i];
+        LinearisePairFused<Model>(*p.a.plot, *p.b.plot, bias[p.slot_a], bias[p.slot_b], &rotations[p.slot_a],
+                                  &rotations[p.slot_b], &e, &ja, &jb);
+        out.AddCost(e.squaredNorm());
+        PairRows& rows = stack_for(p.slot_a, p.slot_b);
+        const int row = 3 * rows.pairs;
+        rows.j.block<3, kNumBiases>(row, 0) = ja;
+        rows.j.block<3, kNumBiases>(row, kNumBiases) = jb;
+        rows.e.segment<3>(row) = e;
+        if (++rows.pairs == kPairsPerProduct) rows.AddTo(&out);
+      }
+      for (PairRows& rows : stacks) rows.AddTo(&out);
+      return;
+    }
+    const long begin = (chunk - pair_chunks) * kGroupsPerChunk;
+    const long end = std::min<long>(begin + kGroupsPerChunk, static_cast<long>(groups_.size()));
+    std::vector<const double*> b;
+    std::vector<const AttitudeRotation*> cached;
+    for (long i = begin; i < end; ++i) {
+      const Group& grp = groups_[i];
+      const int n = static_cast<int>(grp.members.size());
+      b.resize(n);
+      cached.resize(n);
+      for (int k = 0; k < n; ++k) {
+        b[k] = bias[grp.slots[k]];
+        cached[k] = &rotations[grp.slots[k]];
+      }
+      const GroupLinearisation lin = LineariseGroupFused<Model>(grp.members, b, cached);
+      out.AddCost(lin.e.squaredNorm());
+      for (int k = 0; k < n; ++k) {
+        out.g[grp.slots[k]].noalias() += lin.jacobians[k].transpose() * lin.e;
+        for (int l = 0; l < n; ++l)
+          if (grp.slots[k] <= grp.slots[l])
+            out.H(grp.slots[k], grp.slots[l]).noalias() += lin.jacobians[k].transpose() * lin.jacobians[l];
+      }
+    }
+  });
+  return Reduce(sums, slots, true);
+}
+
+void PairwiseNormalEquations::Relinearise(double const* const* slot_biases) {
+  CHECK(fused_);
+  const int slots = static_cast<int>(slot_radars_.size());
+  linear_ = model_ == ModelKind::kRotation ? AccumulateFused<RotationAnalytic>(slot_biases)
+                                           : AccumulateFused<AbcmAnalytic>(slot_biases);
+  linear_at_.resize(static_cast<size_t>(slots) * kNumBiases);
+  for (int s = 0; s < slots; ++s)
+    std::copy(slot_biases[s], slot_biases[s] + kNumBiases, linear_at_.begin() + kNumBiases * s);
+}
+
+NormalEquations PairwiseNormalEquations::LinearModelAt(double const* const* slot_biases) const {
+  CHECK(!linear_at_.empty() || slot_radars_.empty()) << "the fused pairwise model was never linearised";
+  const int slots = static_cast<int>(slot_radars_.size());
+  Eigen::VectorXd delta(static_cast<Eigen::Index>(slots) * kNumBiases);
+  for (int s = 0; s < slots; ++s)
+    for (int b = 0; b < kNumBiases; ++b)
+      delta[kNumBiases * s + b] = slot_biases[s][b] - linear_at_[kNumBiases * s + b];
+  NormalEquations ne;
+  ne.jtj = linear_.jtj;
+  ne.jtr = linear_.jtr + linear_.jtj * delta;
+  // |e_k + J̃Δ|² = s_k + 2 g_kᵀΔ + ΔᵀHΔ; exactly s_k at Δ = 0 (the information
+  // and the cost at the linearisation point are the pass's own).
+  ne.squared_norm = linear_.squared_norm;
+  if (delta.squaredNorm() > 0.0) ne.squared_norm += 2.0 * linear_.jtr.dot(delta) + delta.dot(linear_.jtj * delta);
+  return ne;
+}
+
 NormalEquations PairwiseNormalEquations::Accumulate(double const* const* slot_biases,
                                                     bool /*jacobians*/) const {
+  if (fused_) return LinearModelAt(slot_biases);
   const int slots = static_cast<int>(slot_radars_.size());
   std::vector<double> at(static_cast<size_t>(slots) * kNumBiases);
   for (int s = 0; s < slots; ++s) std::copy(slot_biases[s], slot_biases[s] + kNumBiases, at.begin() + kNumBiases * s);

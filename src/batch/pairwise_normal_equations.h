@@ -2,6 +2,19 @@
 // Ceres cost function over the radars' bias blocks (the fast path of the
 // pairwise formulation, BatchOptions::reference_autodiff = false).
 //
+// Two geometries (BatchOptions::pairwise_geometry):
+//  - fused (the default, consistent; batch/pairwise_linearisation.h):
+//    Relinearise(β_k) accumulates, in the same parallel chunked pass as
+//    below, H_k = Σ J̃ᵀJ̃, g_k = Σ J̃ᵀe and s_k = Σ |e|² with W and J̃ at the
+//    fused geometry of every pair and group at β_k; the cost function is
+//    then the linear model e(β) = e_k + J̃ (β - β_k), whose normal equations
+//    are exactly H_k, g_k + H_k Δ, s_k + 2 g_kᵀΔ + ΔᵀH_kΔ (Δ = β - β_k):
+//    Levenberg-Marquardt's evaluations cost O(N_radar²), not a pass over
+//    the pairs; BatchProblem::Solve re-linearises between solves;
+//  - measured (the paper's variant, biased): W fixed at set-up at the
+//    measured plots and the start biases, the exact nonlinear d(β) and its
+//    Jacobian at the measured plots, as follows.
+//
 // The pairwise problem has only 7 N_radar parameters and fixed weights, so
 // all Levenberg-Marquardt needs of its 3 N_pairs residuals r(β) are
 // H = JᵀJ, g = Jᵀr and s = |r|², accumulated pair by pair with the analytic
@@ -44,11 +57,13 @@ namespace radreg {
 class PairwiseNormalEquations final : public ceres::CostFunction {
  public:
   // The data's plots must outlive this object.
-  PairwiseNormalEquations(const CalibrationData& data, ModelKind model, int threads);
+  // fused: the consistent geometry (Relinearise before any evaluation).
+  PairwiseNormalEquations(const CalibrationData& data, ModelKind model, int threads, bool fused);
 
   // Groups of two plots (indices into data.plots, first the reference
   // radar's), with the whitening of each difference (3 x 3, computed in
-  // parallel by whitening(a, b)). May be called once, or AddPair per pair.
+  // parallel by whitening(a, b); measured geometry only, an empty function
+  // when fused). May be called once, or AddPair per pair.
   void AddPairs(std::vector<std::pair<int, int>> plots,
                 const std::function<Eigen::Matrix3d(int, int)>& whitening);
   void AddPair(int plot_a, int plot_b, const Eigen::Matrix3d& whitening);
@@ -56,6 +71,12 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   void AddGroup(const std::vector<int>& plots, const Eigen::MatrixXd& whitening);
   // Call once after the last Add: fixes the parameter blocks and sizes.
   void Finish();
+
+  // Fused geometry: the linear model about these biases (one block per
+  // slot), from one parallel pass over the pairs and groups; deterministic
+  // regardless of the number of threads.
+  void Relinearise(double const* const* slot_biases);
+  bool fused() const { return fused_; }
 
   // The radars of the parameter blocks, in block order.
   const std::vector<int>& slot_radars() const { return slot_radars_; }
@@ -111,6 +132,9 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   };
   template <class Model>
   NormalEquations AccumulateModel(double const* const* slot_biases, bool jacobians) const;
+  template <class Model>
+  NormalEquations AccumulateFused(double const* const* slot_biases) const;
+  NormalEquations LinearModelAt(double const* const* slot_biases) const;
 
   // The last evaluation (see Accumulate): at `kept_at_` (the slots' biases
   // in slot order), complete with H and g.
@@ -121,6 +145,10 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   const CalibrationData& data_;
   const ModelKind model_;
   const int threads_;
+  const bool fused_;
+  // Fused: the linear model (H_k, g_k, s_k at linear_at_, slot order).
+  NormalEquations linear_;
+  std::vector<double> linear_at_;
   std::vector<int> slot_of_radar_;  // -1: not in any pair
   std::vector<int> slot_radars_;
   std::vector<Pair, BulkAllocator<Pair>> pairs_;

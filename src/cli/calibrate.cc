@@ -23,6 +23,12 @@ DEFINE_string(formulation, "ml",
               "pairwise (the paper's registration equation between simultaneous plots) or "
               "trajectory (ML with each target's trajectory in time: radars that do not scan "
               "together, clock offsets time_offset_s, reference targets; SPEC §6).");
+DEFINE_string(pairwise_geometry, "fused",
+              "pairwise: where each pair's weights and Jacobian are evaluated. fused (default, "
+              "consistent): at the noise-free measurement of the pair's minimum-variance fused target "
+              "under the current biases, re-evaluated to the fixed point. measured: the paper's "
+              "variant, at the measured plots with the weights fixed at the start biases; biased "
+              "toward the start and overconfident in pitch and roll (docs/pairwise.md).");
 DEFINE_double(trajectory_interval_s, 0.0,
               "trajectory: T, the interval on which each target's white acceleration is held "
               "constant (s). 0: the smallest radar scan interval of the log (per radar the median "
@@ -185,6 +191,7 @@ CalibrateOptions FromFlags(bool observe) {
     o.batch.model = ParseModel(FLAGS_model);
     o.batch.formulation = ParseFormulation(FLAGS_formulation);
     o.batch.loss = ParseLoss(FLAGS_loss);
+    o.batch.pairwise_geometry = ParsePairwiseGeometry(FLAGS_pairwise_geometry);
   } catch (const InputError& e) {
     throw UsageError(e.what());
   }
@@ -206,6 +213,8 @@ CalibrateOptions FromFlags(bool observe) {
     o.batch.trajectory.frame_origin = g;
   }
   const bool trajectory = o.batch.formulation == Formulation::kTrajectory;
+  if (o.batch.formulation != Formulation::kPairwise && o.batch.pairwise_geometry != PairwiseGeometry::kFused)
+    throw UsageError("--pairwise_geometry needs --formulation pairwise");
   if (!trajectory &&
       (FLAGS_trajectory_interval_s != 0.0 || !FLAGS_fusion_center.empty() || FLAGS_estimate_common_clock_offset))
     throw UsageError(

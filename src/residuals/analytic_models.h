@@ -290,10 +290,10 @@ struct AbcmAnalytic {
 // to the automatic differentiation to rounding
 // (tests/residuals/analytic_models_test.cc); the fast path's set-up weights
 // 10^6 pairs with it (the Jet version was 80% of that set-up).
-inline Eigen::Matrix3d PlotEcefCovarianceAnalytic(const PlotGeometry& g, const double* bias,
-                                                  const AttitudeRotation* cached) {
-  BiasJacobian d;
-  RotationAnalytic::EnuFromPlot(g, bias, cached, &d);
+//
+// EcefCovarianceFromRotationJacobian: the same from d = RotationAnalytic's
+// bias Jacobian at the plot (when the caller has it already).
+inline Eigen::Matrix3d EcefCovarianceFromRotationJacobian(const PlotGeometry& g, const BiasJacobian& d) {
   Eigen::Matrix3d jac;
   jac.col(0) = -d.col(kRange);
   jac.col(1) = -d.col(kAzimuth);
@@ -301,6 +301,13 @@ inline Eigen::Matrix3d PlotEcefCovarianceAnalytic(const PlotGeometry& g, const d
   const Eigen::Matrix3d j_ecef = g.ecef_from_enu * jac;
   const Eigen::Vector3d var(g.sigma[0] * g.sigma[0], g.sigma[1] * g.sigma[1], g.sigma[2] * g.sigma[2]);
   return j_ecef * var.asDiagonal() * j_ecef.transpose();
+}
+
+inline Eigen::Matrix3d PlotEcefCovarianceAnalytic(const PlotGeometry& g, const double* bias,
+                                                  const AttitudeRotation* cached) {
+  BiasJacobian d;
+  RotationAnalytic::EnuFromPlot(g, bias, cached, &d);
+  return EcefCovarianceFromRotationJacobian(g, d);
 }
 
 }  // namespace radreg

@@ -3,8 +3,9 @@
 // ML cost functions, the parallel information matrix) against the reference
 // (one auto-differentiated functor per plot or pair, serial information,
 // radreg before the fast path) on the paper's scenario and its swaying
-// variant: rotation and ABCM, ML and pairwise, with the paper's prior and
-// without any, and with a Cauchy loss on data with gross errors.
+// variant: rotation and ABCM, ML and pairwise (the fused geometry, and the
+// paper's measured-point variant with the prior), with the paper's prior
+// and without any, and with a Cauchy loss on data with gross errors.
 //
 // Two checks, because "the same result" means two different things:
 //
@@ -57,12 +58,14 @@ struct Case {
   Formulation formulation;
   bool prior;
   LossKind loss;
+  PairwiseGeometry geometry = PairwiseGeometry::kFused;
 };
 
 std::string Name(const Case& c) {
   std::string n = c.problem + "_" + ModelName(c.model) + "_" + FormulationName(c.formulation) +
                   (c.prior ? "_prior" : "_noprior");
   if (c.loss != LossKind::kNone) n += std::string("_") + LossName(c.loss);
+  if (c.formulation == Formulation::kPairwise) n += std::string("_") + PairwiseGeometryName(c.geometry);
   return n;
 }
 
@@ -89,6 +92,7 @@ Input MakeInput(const Case& c) {
   in.fast.model = c.model;
   in.fast.formulation = c.formulation;
   in.fast.loss = c.loss;
+  in.fast.pairwise_geometry = c.geometry;
   in.reference = in.fast;
   in.reference.reference_autodiff = true;
   return in;
@@ -212,6 +216,11 @@ std::vector<Case> Cases() {
         for (bool prior : {true, false}) cases.push_back({problem, m, f, prior, LossKind::kNone});
         cases.push_back({problem, m, f, true, LossKind::kCauchy});
       }
+  // The paper's measured-point pairwise variant.
+  for (const char* problem : {"chen2012", "chen2012_sway"})
+    for (ModelKind m : {ModelKind::kRotation, ModelKind::kAbcm})
+      for (LossKind l : {LossKind::kNone, LossKind::kCauchy})
+        cases.push_back({problem, m, Formulation::kPairwise, true, l, PairwiseGeometry::kMeasured});
   return cases;
 }
 

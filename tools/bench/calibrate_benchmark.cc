@@ -9,6 +9,13 @@
 //     functor per plot or pair, recomputing everything), 0 the fast path.
 //   BM_Phases/...: the same, split into set-up (BatchProblem), solve and
 //     information matrix, as counters (seconds).
+//   BM_PairwiseAgainstMl/plots:P/abcm:M/measured:G: accuracy, not speed:
+//     the pairwise solution (G = 0 the fused geometry, the default; 1 the
+//     paper's measured-point variant) against ML with the same model on the
+//     same plots: worst |pairwise - ML| over the data-determined estimates
+//     (and Δθ - Δϕ per radar) in ML std (max_dev_ml_std), the pitch and
+//     roll std ratios pairwise/ML (min_/max_pitch_roll_std_ratio), R1's
+//     elevation error against the truth in pairwise std, outer iterations.
 //
 // Counters: ns_per_plot (wall), iterations (LM), peak_rss_MB (getrusage
 // ru_maxrss of the whole process: run one size per process to read it for
@@ -99,6 +106,54 @@ void BM_Phases(benchmark::State& state) {
   state.counters["peak_rss_MB"] = PeakRssMb();
 }
 
+void BM_PairwiseAgainstMl(benchmark::State& state) {
+  const int scans = ScansFor(state.range(0));
+  const BenchInput& in = CachedBenchInput(scans);
+  BatchOptions o;
+  o.model = state.range(1) ? ModelKind::kAbcm : ModelKind::kRotation;
+  const auto start = PriorMeans(in.data, in.sensors);
+  o.formulation = Formulation::kMl;
+  const CalibrationResult ml = RunBatch(in.data, in.sensors, o, true, start);
+  o.formulation = Formulation::kPairwise;
+  o.pairwise_geometry = state.range(2) ? PairwiseGeometry::kMeasured : PairwiseGeometry::kFused;
+  CalibrationResult pw;
+  double seconds = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    pw = RunBatch(in.data, in.sensors, o, true, start);
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  double max_dev = 0, min_ratio = 1e300, max_ratio = 0;
+  for (int i = 0; i < ml.space.size(); ++i) {
+    const int r = ml.space.radar[i], b = ml.space.bias[i];
+    if (!ml.data_only.Determined(i) || !ml.Std(i)) continue;
+    max_dev = std::max(max_dev, std::abs(pw.biases[r][b] - ml.biases[r][b]) / *ml.Std(i));
+    if ((b == kPitch || b == kRoll) && pw.Std(i)) {
+      min_ratio = std::min(min_ratio, *pw.Std(i) / *ml.Std(i));
+      max_ratio = std::max(max_ratio, *pw.Std(i) / *ml.Std(i));
+    }
+  }
+  for (size_t r = 0; r < in.data.radar_ids.size(); ++r) {
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(ml.space.size());
+    d[ml.space.Find(r, kAzimuth)] = 1.0;
+    d[ml.space.Find(r, kYaw)] = -1.0;
+    if (const auto s = ml.posterior.Std(d))
+      max_dev = std::max(max_dev, std::abs((pw.biases[r][kAzimuth] - pw.biases[r][kYaw]) -
+                                           (ml.biases[r][kAzimuth] - ml.biases[r][kYaw])) / *s);
+  }
+  const BiasVector truth = BenchProblem(scans).radars[0].bias;
+  const int el = pw.space.Find(0, kElevation);
+  state.counters["plots"] = static_cast<double>(in.data.plots.size());
+  state.counters["solve_s"] = seconds / static_cast<double>(state.iterations());
+  state.counters["max_dev_ml_std"] = max_dev;
+  state.counters["min_pitch_roll_std_ratio"] = min_ratio;
+  state.counters["max_pitch_roll_std_ratio"] = max_ratio;
+  state.counters["r1_elevation_err_std"] = (pw.biases[0][kElevation] - truth[kElevation]) / *pw.Std(el);
+  state.counters["ml_r1_elevation_err_std"] = (ml.biases[0][kElevation] - truth[kElevation]) / *ml.Std(el);
+  state.counters["iterations"] = pw.iterations;
+  state.counters["converged"] = pw.converged;
+}
+
 void Sizes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"plots", "ml", "abcm", "reference"});
   for (int64_t plots : {1000, 10000, 100000, 1000000})
@@ -113,6 +168,12 @@ void Sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_Calibrate)->Apply(Sizes);
 BENCHMARK(BM_Phases)->Apply(Sizes);
+BENCHMARK(BM_PairwiseAgainstMl)
+    ->ArgNames({"plots", "abcm", "measured"})
+    ->ArgsProduct({{100000}, {0, 1}, {0, 1}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace radreg::bench
