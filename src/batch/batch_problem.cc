@@ -463,12 +463,19 @@ ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Opt
   bool have_total = false;
   bool converged = false;
   double last_step = 0.0;
+  double relaxation = 1.0;
   pairwise_outer_iterations_ = 0;
-  for (int outer = 0; outer < kMaxPairwiseOuterIterations; ++outer) {
+  // BatchOptions::max_iterations bounds the LM iterations of all the
+  // outer iterations together.
+  int lm_iterations = 0;
+  for (int outer = 0; outer < kMaxPairwiseOuterIterations && lm_iterations < options_.max_iterations; ++outer) {
     const std::vector<BiasVector> before = biases_;
     const BiasInformation info = ComputeBiasInformation(*this);
+    ceres::Solver::Options inner = o;
+    inner.max_num_iterations = options_.max_iterations - lm_iterations;
     ceres::Solver::Summary summary;
-    ceres::Solve(o, problem_.get(), &summary);
+    ceres::Solve(inner, problem_.get(), &summary);
+    lm_iterations += std::max(1, static_cast<int>(summary.iterations.size()) - 1);
     ++pairwise_outer_iterations_;
     if (!have_total) {
       total = summary;
@@ -485,13 +492,30 @@ ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Opt
     }
     if (!summary.IsSolutionUsable()) break;
     polish_ = PolishMinimum(problem_.get(), options_.threads);
-    Relinearise();
     const int n = kNumBiases * static_cast<int>(biases_.size());
     Eigen::VectorXd delta(n);
     for (size_t r = 0; r < biases_.size(); ++r)
       for (int b = 0; b < kNumBiases; ++b) delta[kNumBiases * r + b] = biases_[r][b] - before[r][b];
-    last_step = std::sqrt(std::max(0.0, delta.dot((info.data + info.prior) * delta)));
-    if (last_step < kPairwiseFixedPointTolerance) {
+    const double step = std::sqrt(std::max(0.0, delta.dot((info.data + info.prior) * delta)));
+    // Near the fixed point the map contracts and the full step is taken.
+    // Where it does not (gross errors: a pair of plots of two targets fuses
+    // to a point of neither), a step longer than the last is halved, and
+    // the relaxation stays until the steps shrink again.
+    // (Only steps of more than 1 σ: below, rounding and the contraction's
+    // own wobble decide which of two tiny steps is the longer.)
+    if (step <= 1.0) {
+      relaxation = 1.0;
+    } else if (outer > 0 && step > last_step) {
+      relaxation = std::max(relaxation / 2, 1.0 / 64);
+    }
+    if (relaxation < 1.0) {
+      for (size_t r = 0; r < biases_.size(); ++r)
+        for (int b = 0; b < kNumBiases; ++b)
+          if (!fixed_[r][b]) biases_[r][b] = before[r][b] + relaxation * (biases_[r][b] - before[r][b]);
+    }
+    last_step = step;
+    Relinearise();
+    if (step < kPairwiseFixedPointTolerance) {
       converged = true;
       break;
     }
@@ -510,7 +534,8 @@ ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Opt
     } else {
       total.termination_type = ceres::NO_CONVERGENCE;
       total.message = "pairwise (fused geometry): no fixed point in " + std::to_string(pairwise_outer_iterations_) +
-                      " outer iterations (last step " + std::to_string(last_step) + " sigma)";
+                      " outer iterations and " + std::to_string(lm_iterations) +
+                      " Levenberg-Marquardt iterations (last step " + std::to_string(last_step) + " sigma)";
     }
   }
   VLOG(1) << total.FullReport();

@@ -6,8 +6,12 @@
 //              by at least two radars; a group seen by one radar only adds
 //              no information about the biases (its 3 residuals fit its 3
 //              position unknowns exactly) and is counted, not added.
-//   pairwise:  one PairwiseResidual per group of two plots, one
-//              PairwiseGroupResidual per group of three or more.
+//   pairwise:  fused geometry (the default, batch/pairwise_linearisation.h):
+//              one linear model per group (LinearisedPairwiseResidual, or all
+//              of them inside PairwiseNormalEquations), re-linearised at
+//              each outer iteration of Solve() to the fixed point; measured
+//              geometry (the paper's): one PairwiseResidual per group of two
+//              plots, one PairwiseGroupResidual per group of three or more.
 //   prior:     ceres::NormalPrior per radar, A = diag(1/σ) over the biases
 //              that have a prior std (0 elsewhere), b = the prior mean.
 //   fixed:     biases held at the prior mean (0 without one) through

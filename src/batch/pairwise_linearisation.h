@@ -114,13 +114,18 @@ Eigen::Vector3d ImpliedPosition(const PlotGeometry& g, const double* bias, const
 //   b = -½ T (σθ² (p_x, p_y, 0) + σε² p),   p = Tᵀ x_enu,
 // at the noise-free point x_enu (radar ENU). Checked against quadrature of
 // the model's inverse (tests/batch/pairwise_consistency_test.cc).
-inline Eigen::Vector3d ConversionBiasEnu(const PlotGeometry& g, const Eigen::Vector3d& x_enu, const double* bias,
-                                         const AttitudeRotation* cached) {
-  AttitudeRotation scratch;
-  const AttitudeRotation& rot = PlotRotation(g.attitude, bias, cached, &scratch);
+// `rot` is T(a + β) of the plot's platform (PlotRotation).
+inline Eigen::Vector3d ConversionBiasEnu(const PlotGeometry& g, const Eigen::Vector3d& x_enu,
+                                         const AttitudeRotation& rot) {
   const Eigen::Vector3d p = rot.t.transpose() * x_enu;
   const double s_az = g.sigma[1] * g.sigma[1], s_el = g.sigma[2] * g.sigma[2];
   return -0.5 * (s_az * (rot.t * Eigen::Vector3d(p.x(), p.y(), 0.0)) + s_el * x_enu);
+}
+
+inline Eigen::Vector3d ConversionBiasEnu(const PlotGeometry& g, const Eigen::Vector3d& x_enu, const double* bias,
+                                         const AttitudeRotation* cached) {
+  AttitudeRotation scratch;
+  return ConversionBiasEnu(g, x_enu, PlotRotation(g.attitude, bias, cached, &scratch));
 }
 
 // The noise-free plot of step 3 for the model: the measurement m̂ of the
@@ -144,14 +149,21 @@ void AtFusedTarget(const PlotGeometry& g, const Eigen::Vector3d& fused, const do
                    const AttitudeRotation* cached, const Eigen::Vector3d& origin, PairJacobian* jacobian,
                    Eigen::Matrix3d* covariance, Eigen::Vector3d* conversion_bias) {
   const Eigen::Vector3d x_enu = EnuFromEcef<double>(g.radar_ecef - origin, g.ecef_from_enu, fused);
-  const Polar<double> m = Model::Predict(g, x_enu, bias, cached, nullptr, nullptr);
-  const PlotGeometry at = NoiseFreePlotAt<!kIsRotation<Model>>(g, m, x_enu);
-  *conversion_bias = g.ecef_from_enu * ConversionBiasEnu(g, x_enu, bias, cached);
+  AttitudeRotation scratch;
+  const AttitudeRotation& rot = PlotRotation(g.attitude, bias, cached, &scratch);
+  *conversion_bias = g.ecef_from_enu * ConversionBiasEnu(g, x_enu, rot);
   BiasJacobian d;
-  Model::EnuFromPlot(at, bias, cached, &d);
   if constexpr (kIsRotation<Model>) {
-    *covariance = EcefCovarianceFromRotationJacobian(at, d);
+    // The rotation model's inverse is exact: at m̂ = MeasureFromEnu(x_enu)
+    // its platform point PlatformFromMeasurement(m̂, β) is T(a + β)ᵀ x_enu,
+    // so EnuFromPlot(m̂) is EnuFromPlatformPoint of that point, without the
+    // trigonometry of m̂ and back (the reference goes through m̂).
+    RotationAnalytic::EnuFromPlatformPoint(rot.t.transpose() * x_enu, g.attitude, bias, &rot, &d);
+    *covariance = EcefCovarianceFromRotationJacobian(g, d);
   } else {
+    const Polar<double> m = Model::Predict(g, x_enu, bias, cached, nullptr, nullptr);
+    const PlotGeometry at = NoiseFreePlotAt<true>(g, m, x_enu);
+    Model::EnuFromPlot(at, bias, cached, &d);
     *covariance = PlotEcefCovarianceAnalytic(at, bias, cached);
   }
   jacobian->noalias() = g.ecef_from_enu * d;

@@ -47,6 +47,20 @@ Sensors FixAtTruth(const Problem& p, const std::vector<int>& fixed) {
 
 std::vector<BiasVector> Zeros(size_t n) { return std::vector<BiasVector>(n, BiasVector{}); }
 
+// Noise-free plots are what plots with σ → 0 look like. The pairwise
+// formulation removes the mean offset that noise of the stated σ makes in
+// each implied position (~r σ², docs/pairwise.md), which noise-free plots
+// do not have: for them the sensors must say so. σ / 1000 makes that
+// offset 1e-6 of itself (µm) and leaves the relative weights unchanged.
+Sensors AsNoiseFree(Sensors s) {
+  for (RadarSensor& r : s.radars) {
+    r.sigma_range_m *= 1e-3;
+    r.sigma_azimuth_rad *= 1e-3;
+    r.sigma_elevation_rad *= 1e-3;
+  }
+  return s;
+}
+
 struct Case {
   Formulation formulation;
   ModelKind model;
@@ -60,7 +74,8 @@ class NoiseFreeRecovery : public ::testing::TestWithParam<Case> {};
 TEST_P(NoiseFreeRecovery, RecoversTheTruth) {
   const Problem p = LoadProblem("chen2012.json");
   const SimulatedRun run = NoiseFree(p);
-  const Sensors s = FixAtTruth(p, {kYaw, kPitch, kRoll});
+  const Sensors fixed = FixAtTruth(p, {kYaw, kPitch, kRoll});
+  const Sensors s = GetParam().formulation == Formulation::kPairwise ? AsNoiseFree(fixed) : fixed;
   const CalibrationData data = PrepareCalibrationData(run.plots, s);
   BatchOptions o;
   o.formulation = GetParam().formulation;
@@ -106,9 +121,9 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(Calibrate, SwayIsFullRankAndRecoveredWithNothingFixed) {
   const Problem p = LoadProblem("chen2012_sway.json");
   const SimulatedRun run = NoiseFree(p);
-  const Sensors s = FixAtTruth(p, {});
-  const CalibrationData data = PrepareCalibrationData(run.plots, s);
   for (Formulation f : {Formulation::kMl, Formulation::kPairwise}) {
+    const Sensors s = f == Formulation::kPairwise ? AsNoiseFree(FixAtTruth(p, {})) : FixAtTruth(p, {});
+    const CalibrationData data = PrepareCalibrationData(run.plots, s);
     for (ModelKind m : {ModelKind::kRotation, ModelKind::kAbcm}) {
       BatchOptions o;
       o.formulation = f;

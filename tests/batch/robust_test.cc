@@ -65,7 +65,18 @@ TEST(Robust, OnePercentWrongTargetPlotsAreDownWeightedAndListed) {
     robust.loss_scale = 3.0;
     const auto start = PriorMeans(clean_data, run.sensors);
     const CalibrationResult clean = RunBatch(clean_data, run.sensors, plain, true, start);
-    const CalibrationResult fooled = RunBatch(bad_data, run.sensors, plain, true, start);
+    CalibrationResult fooled = RunBatch(bad_data, run.sensors, plain, true, start);
+    if (f == Formulation::kPairwise && !fooled.converged) {
+      // Without a loss the fused pairwise geometry of a pair of plots of
+      // two targets (fused to a point of neither) need not settle: it does
+      // not here, and says so instead of reporting a wrong answer. The
+      // paper's fixed-weight variant shows what the bad plots do to an
+      // unprotected fit.
+      EXPECT_NE(fooled.termination.find("no fixed point"), std::string::npos) << fooled.termination;
+      BatchOptions measured = plain;
+      measured.pairwise_geometry = PairwiseGeometry::kMeasured;
+      fooled = RunBatch(bad_data, run.sensors, measured, true, start);
+    }
     const CalibrationResult held = RunBatch(bad_data, run.sensors, robust, true, start);
     ASSERT_TRUE(clean.converged && fooled.converged && held.converged)
         << clean.termination << " | " << fooled.termination << " | " << held.termination;

@@ -257,6 +257,30 @@ TEST(CalibrateCli, RobustLossListsDownWeightedPlots) {
   EXPECT_THAT(e.out, HasSubstr("down-weighted by the cauchy loss"));
 }
 
+TEST(CalibrateCli, PairwiseGeometryFlag) {
+  TempDir tmp;
+  // The paper's measured-point variant runs and is a different estimate
+  // from the default (fused) one on the same plots.
+  const Exit fused = RunRadreg("calibrate --plots " + kPlots + " --sensors " + kSensors +
+                                   " --formulation pairwise --report -",
+                               tmp);
+  const Exit measured = RunRadreg("calibrate --plots " + kPlots + " --sensors " + kSensors +
+                                      " --formulation pairwise --pairwise_geometry measured --report -",
+                                  tmp);
+  ASSERT_EQ(fused.code, 0) << fused.err;
+  ASSERT_EQ(measured.code, 0) << measured.err;
+  const auto jf = nlohmann::json::parse(fused.out), jm = nlohmann::json::parse(measured.out);
+  EXPECT_NE(jf["estimates"]["R1.elevation_deg"]["value"], jm["estimates"]["R1.elevation_deg"]["value"]);
+  Exit e = RunRadreg("calibrate --plots " + kPlots + " --sensors " + kSensors + " --pairwise_geometry measured", tmp);
+  EXPECT_EQ(e.code, 2);
+  EXPECT_THAT(e.err, HasSubstr("--pairwise_geometry needs --formulation pairwise"));
+  e = RunRadreg("calibrate --plots " + kPlots + " --sensors " + kSensors +
+                    " --formulation pairwise --pairwise_geometry paper",
+                tmp);
+  EXPECT_EQ(e.code, 2);
+  EXPECT_THAT(e.err, HasSubstr("--pairwise_geometry: expected fused or measured, got \"paper\""));
+}
+
 TEST(CalibrateCli, HelpListsItsOwnFlagsOnly) {
   TempDir tmp;
   const Exit e = RunRadreg("calibrate --help", tmp);

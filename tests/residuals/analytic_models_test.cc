@@ -241,7 +241,7 @@ class Aggregates : public ::testing::TestWithParam<const char*> {};
 TEST_P(Aggregates, PairwiseSumsMatchTheReferenceFunctors) {
   const Chen2012Data d = LoadChen2012(GetParam());
   for (ModelKind model : {ModelKind::kRotation, ModelKind::kAbcm}) {
-    PairwiseNormalEquations all(d.data, model, 2);
+    PairwiseNormalEquations all(d.data, model, 2, /*fused=*/false);
     Eigen::MatrixXd h = Eigen::MatrixXd::Zero(14, 14);
     Eigen::VectorXd g = Eigen::VectorXd::Zero(14);
     double s = 0;
@@ -363,28 +363,37 @@ TEST(NormalEquations, ThreadsDoNotChangeTheBits) {
   std::vector<BiasVector> at;
   for (const auto& r : p.radars) at.push_back(r.bias);
   const double* b[2] = {at[0].data(), at[1].data()};
-  std::vector<NormalEquations> pairwise, ml;
+  std::vector<NormalEquations> pairwise, fused, ml;
   for (int threads : {1, 2, 3}) {
-    PairwiseNormalEquations pw(data, ModelKind::kRotation, threads);
+    PairwiseNormalEquations pw(data, ModelKind::kRotation, threads, /*fused=*/false);
+    // The fused geometry's re-linearisation pass, chunked the same way.
+    PairwiseNormalEquations pf(data, ModelKind::kRotation, threads, /*fused=*/true);
     MlNormalEquations mle(data, ModelKind::kRotation, threads);
     for (const PlotGroup& g : data.groups) {
       if (g.members.size() != 2) continue;
       pw.AddPair(g.members[0], g.members[1], Eigen::Matrix3d::Identity() * 0.01);
+      pf.AddPair(g.members[0], g.members[1], Eigen::Matrix3d::Identity());
       Eigen::Vector3d anchor = Eigen::Vector3d::Zero();
       for (int m : g.members)
         anchor += PlotEcefRelative<RotationModel>(data.plots[m], at[0].data(), Eigen::Vector3d::Zero()) / 2;
       mle.AddGroup(g.members, anchor);
     }
     pw.Finish();
+    pf.Finish();
     mle.Finish();
     ASSERT_GT(pw.num_pairs(), 4096);
     pairwise.push_back(pw.Accumulate(b, true));
+    pf.Relinearise(b);
+    fused.push_back(pf.Accumulate(b, true));
     ml.push_back(mle.Accumulate(b, true));
   }
   for (size_t k = 1; k < pairwise.size(); ++k) {
     EXPECT_EQ(pairwise[k].squared_norm, pairwise[0].squared_norm);
     EXPECT_TRUE(pairwise[k].jtj == pairwise[0].jtj);
     EXPECT_TRUE(pairwise[k].jtr == pairwise[0].jtr);
+    EXPECT_EQ(fused[k].squared_norm, fused[0].squared_norm);
+    EXPECT_TRUE(fused[k].jtj == fused[0].jtj);
+    EXPECT_TRUE(fused[k].jtr == fused[0].jtr);
     EXPECT_EQ(ml[k].squared_norm, ml[0].squared_norm);
     EXPECT_TRUE(ml[k].jtj == ml[0].jtj);
     EXPECT_TRUE(ml[k].jtr == ml[0].jtr);
