@@ -126,12 +126,13 @@ void BM_PairwiseAgainstMl(benchmark::State& state) {
   double max_dev = 0, min_ratio = 1e300, max_ratio = 0;
   for (int i = 0; i < ml.space.size(); ++i) {
     const int r = ml.space.radar[i], b = ml.space.bias[i];
-    if (!ml.data_only.Determined(i) || !ml.Std(i)) continue;
-    max_dev = std::max(max_dev, std::abs(pw.biases[r][b] - ml.biases[r][b]) / *ml.Std(i));
+    if (!ml.Std(i)) continue;
     if ((b == kPitch || b == kRoll) && pw.Std(i)) {
       min_ratio = std::min(min_ratio, *pw.Std(i) / *ml.Std(i));
       max_ratio = std::max(max_ratio, *pw.Std(i) / *ml.Std(i));
     }
+    if (!ml.data_only.Determined(i)) continue;
+    max_dev = std::max(max_dev, std::abs(pw.biases[r][b] - ml.biases[r][b]) / *ml.Std(i));
   }
   for (size_t r = 0; r < in.data.radar_ids.size(); ++r) {
     Eigen::VectorXd d = Eigen::VectorXd::Zero(ml.space.size());
