@@ -6,8 +6,12 @@
 //              by at least two radars; a group seen by one radar only adds
 //              no information about the biases (its 3 residuals fit its 3
 //              position unknowns exactly) and is counted, not added.
-//   pairwise:  one PairwiseResidual per group of two plots, one
-//              PairwiseGroupResidual per group of three or more.
+//   pairwise:  fused geometry (the default, batch/pairwise_linearisation.h):
+//              one linear model per group (LinearisedPairwiseResidual, or all
+//              of them inside PairwiseNormalEquations), re-linearised at
+//              each outer iteration of Solve() to the fixed point; measured
+//              geometry (the paper's): one PairwiseResidual per group of two
+//              plots, one PairwiseGroupResidual per group of three or more.
 //   prior:     ceres::NormalPrior per radar, A = diag(1/σ) over the biases
 //              that have a prior std (0 elsewhere), b = the prior mean.
 //   fixed:     biases held at the prior mean (0 without one) through
@@ -94,6 +98,26 @@ const char* AbcmLinearizationName(ModelKind m);  // "estimate", "zero" or "" (ro
 const char* LossName(LossKind l);
 LossKind ParseLoss(const std::string& s);
 
+// Where the pairwise formulation evaluates each pair's (group's) weights
+// W and Jacobian ∂d/∂β (batch/pairwise_linearisation.h, docs/pairwise.md):
+//   kFused     at the noise-free measurement of the minimum-variance fused
+//              target under the current biases, re-evaluated at every outer
+//              iteration to the fixed point (consistent; the default);
+//   kMeasured  the paper's variant: W once at the measured plots and the
+//              start biases, ∂d/∂β at the measured plots (biased toward the
+//              start, and overconfident in pitch and roll).
+enum class PairwiseGeometry { kFused, kMeasured };
+const char* PairwiseGeometryName(PairwiseGeometry g);
+PairwiseGeometry ParsePairwiseGeometry(const std::string& s);  // throws InputError
+
+// Outer iterations of the fused pairwise geometry: stop when the last step,
+// in the information metric of the linear model it solved (ΔβᵀHΔβ, H with
+// the prior), is below kPairwiseFixedPointTolerance² (a step of 1e-8 σ);
+// a problem that does not get there in kMaxPairwiseOuterIterations is
+// reported as not converged.
+inline constexpr double kPairwiseFixedPointTolerance = 1e-8;
+inline constexpr int kMaxPairwiseOuterIterations = 100;
+
 // Elevation above which the ABCM is not used: its equivalent errors grow as
 // tan ε (eqs. 4-5, 1/(x² + y²)) and its neglected second-order terms as
 // tan² ε, so near the zenith the first-order model fails. Such plots are
@@ -115,6 +139,7 @@ struct BatchOptions {
   LossKind loss = LossKind::kNone;
   double loss_scale = 3.0;
   double abcm_max_elevation_deg = kDefaultAbcmMaxElevationDeg;
+  PairwiseGeometry pairwise_geometry = PairwiseGeometry::kFused;  // Formulation::kPairwise only
   TrajectoryOptions trajectory;  // Formulation::kTrajectory only
   // Per-solve log lines (Ceres' brief report, the result's warnings) at
   // INFO / WARNING (true) or VLOG(1) (false: inside a study,
@@ -126,6 +151,7 @@ struct BatchOptions {
 };
 
 class AttitudeCache;
+class LinearisedPairwiseResidual;
 class MlNormalEquations;
 class PairwiseNormalEquations;
 
@@ -150,9 +176,10 @@ class BatchProblem {
   const std::vector<BiasVector>& biases() const { return biases_; }
   // Moves the problem to other biases (internal units, one block per radar;
   // fixed biases stay at the prior mean), e.g. to evaluate the information
-  // there. What depends on the biases alone (the attitude cache) is brought
-  // to them here; the set-up that the constructor derived from `start`
-  // (the ML anchors, the pairwise whitening) is not.
+  // there. What depends on the biases alone (the attitude cache, the fused
+  // pairwise linearisation) is brought to them here; the set-up that the
+  // constructor derived from `start` (the ML anchors, the measured-geometry
+  // pairwise whitening) is not.
   void SetBiases(const std::vector<BiasVector>& biases);
   const std::vector<std::array<bool, kNumBiases>>& fixed() const { return fixed_; }
 
@@ -188,6 +215,8 @@ class BatchProblem {
   int plots_used() const { return plots_used_; }
   int plots_excluded_abcm() const { return plots_excluded_abcm_; }
   int single_radar_groups() const { return single_radar_groups_; }
+  // Fused pairwise geometry: the outer iterations of the last Solve().
+  int pairwise_outer_iterations() const { return pairwise_outer_iterations_; }
   int multi_radar_groups() const { return multi_radar_groups_; }
 
   // Target positions (ECEF, m) of the ML target blocks, in block order.
@@ -198,6 +227,13 @@ class BatchProblem {
   void AddPairwise();
   void AddPairwiseFast();
   void AddPriorsAndManifolds(const Sensors& sensors);
+  bool FusedPairwise() const {
+    return options_.formulation == Formulation::kPairwise && options_.pairwise_geometry == PairwiseGeometry::kFused;
+  }
+  // Fused pairwise: every pair's and group's linear model brought to the
+  // current biases (the aggregated cost function's, or each block's).
+  void Relinearise();
+  ceres::Solver::Summary SolveFusedPairwise(const ceres::Solver::Options& o);
 
   const CalibrationData& data_;
   const BatchOptions options_;
@@ -211,6 +247,7 @@ class BatchProblem {
   std::vector<std::array<double, 3>> target_blocks_;     // storage of the target blocks
   std::vector<InstantPosition> positions_;
   std::vector<DataBlock> data_blocks_;
+  std::vector<LinearisedPairwiseResidual*> linearised_;  // fused per-block paths, as data_blocks_
   std::vector<ceres::ResidualBlockId> prior_blocks_;
   std::unordered_map<const double*, int> radar_of_block_;
   // The plots of a group the chosen model can use (counting the others).
@@ -234,6 +271,7 @@ class BatchProblem {
   int plots_excluded_abcm_ = 0;
   int single_radar_groups_ = 0;
   int multi_radar_groups_ = 0;
+  int pairwise_outer_iterations_ = 0;
 };
 
 }  // namespace radreg
