@@ -118,7 +118,12 @@ class NoiseFreeAboutZero : public ::testing::TestWithParam<Formulation> {};
 // of second order in the biases (Appendix A), so its noise-free estimate
 // errs by O(bias²): halving every bias of the truth divides each error by 4,
 // up to the next order (relative O(bias), the 1° attitude biases: 0.0175,
-// times the products' coefficients: ±15% allowed).
+// times the products' coefficients: ±15% allowed). The error is measured
+// against the exact (rotation) model's estimate from the same plots with
+// the same formulation: that is the truth for ML, and for the consistent
+// pairwise formulation it removes its O(σ²) noise-conversion correction
+// (present with noise-free data too, independent of the biases), leaving
+// only the ABCM's own model error.
 TEST_P(NoiseFreeAboutZero, ErrorIsSecondOrderInTheBiases) {
   const Problem full = LoadProblem("chen2012.json");
   double errors[2][2][4];  // [scale][radar][bias]
@@ -134,10 +139,13 @@ TEST_P(NoiseFreeAboutZero, ErrorIsSecondOrderInTheBiases) {
     o.model = ModelKind::kAbcmAboutZero;
     const CalibrationResult r = RunBatch(data, s, o, true, Zeros(data.radar_ids.size()));
     ASSERT_TRUE(r.converged) << r.termination;
+    o.model = ModelKind::kRotation;
+    const CalibrationResult exact = RunBatch(data, s, o, true, Zeros(data.radar_ids.size()));
+    ASSERT_TRUE(exact.converged) << exact.termination;
     ASSERT_EQ(data.radar_ids.size(), 2u);
     const int biases[4] = {kRange, kRangeGain, kAzimuth, kElevation};
     for (int k = 0; k < 2; ++k)
-      for (int i = 0; i < 4; ++i) errors[h][k][i] = r.biases[k][biases[i]] - p.radars[k].bias[biases[i]];
+      for (int i = 0; i < 4; ++i) errors[h][k][i] = r.biases[k][biases[i]] - exact.biases[k][biases[i]];
     ASSERT_TRUE(r.model_error.has_value());
     EXPECT_GT(r.model_error->max_sigma, 0.0);
   }
