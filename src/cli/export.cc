@@ -2,12 +2,14 @@
 // (SPEC §7): a run folder as DIR/capture.pcap (ASTERIX CAT048, and CAT021
 // for reference reports) and DIR/<radar>.nmea; recording/export.h says
 // what is written.
+#include <filesystem>
 #include <iostream>
 
 #include <gflags/gflags.h>
 
 #include "cli/command.h"
 #include "cli/common_flags.h"
+#include "cli/output_paths.h"
 #include "io/input_error.h"
 #include "recording/export.h"
 
@@ -38,6 +40,17 @@ int RunExport(int argc, char** argv) {
   }
   options.date = FLAGS_date;
   options.out_dir = FLAGS_out;
+  // What export reads (the run folder's plots.csv and reference.csv) may not
+  // be what it writes (capture.pcap, <radar>.nmea), as in every command.
+  namespace fs = std::filesystem;
+  const auto in_run = [&](const char* file) { return (fs::path(options.run_dir) / file).string(); };
+  const auto in_out = [&](const std::string& file) { return (fs::path(options.out_dir) / file).string(); };
+  std::vector<NamedPath> outputs = {{"--out DIR (capture.pcap)", in_out("capture.pcap")}};
+  for (const RadarSource& r : options.radars) {
+    outputs.push_back({"--out DIR (" + r.radar + ".nmea)", in_out(r.radar + ".nmea")});
+  }
+  CheckOutputPaths({{"RUN_DIR (plots.csv)", in_run("plots.csv")}, {"RUN_DIR (reference.csv)", in_run("reference.csv")}},
+                   outputs);
   options.earth_radius_factor = FLAGS_earth_radius_factor;
   ExportRun(options, std::cout);
   return 0;

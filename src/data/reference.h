@@ -16,7 +16,7 @@ namespace radreg {
 
 struct ReferenceReport {
   double time_s = 0.0;              // true time (s)
-  std::string target;               // target id, [A-Za-z0-9_.-]+
+  std::string target;               // target id, [A-Za-z0-9_.:-]+
   Geodetic position;                // reported position (WGS-84)
   double sigma_horizontal_m = 0.0;  // > 0: East and North error std (m)
   double sigma_vertical_m = 0.0;    // > 0: Up error std (m)

@@ -70,15 +70,23 @@ std::string Quoted(std::string_view text) {
   return "\"" + std::string(text.substr(0, kMax)) + "...\"";
 }
 
-bool IsIdentifier(std::string_view text) {
+namespace {
+
+bool IsIdText(std::string_view text, bool colon) {
   if (text.empty()) return false;
   for (const char c : text) {
     const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
-                    c == '_' || c == '.' || c == '-';
+                    c == '_' || c == '.' || c == '-' || (colon && c == ':');
     if (!ok) return false;
   }
   return true;
 }
+
+}  // namespace
+
+bool IsIdentifier(std::string_view text) { return IsIdText(text, false); }
+
+bool IsTargetId(std::string_view text) { return IsIdText(text, true); }
 
 double DegreesForFile(double radians) {
   const double nearest = RadToDeg(radians);
@@ -232,6 +240,12 @@ double CsvReader::Number(int column) const {
 std::string CsvReader::Identifier(int column) const {
   const std::string_view text = Field(column);
   if (!IsIdentifier(text)) Fail(column, "not an identifier ([A-Za-z0-9_.-]+) " + Quoted(text));
+  return std::string(text);
+}
+
+std::string CsvReader::TargetId(int column) const {
+  const std::string_view text = Field(column);
+  if (!IsTargetId(text)) Fail(column, "not an identifier ([A-Za-z0-9_.:-]+) " + Quoted(text));
   return std::string(text);
 }
 

@@ -45,8 +45,12 @@ std::string NumberStatusText(NumberStatus status);
 // for error messages.
 std::string Quoted(std::string_view text);
 
-// True if `text` matches [A-Za-z0-9_.-]+ (SPEC §5.1 identifiers).
+// True if `text` matches [A-Za-z0-9_.-]+ (SPEC §5.1 identifiers: radar ids,
+// parameter names).
 bool IsIdentifier(std::string_view text);
+// True if `text` matches [A-Za-z0-9_.:-]+ (SPEC §5.1 target ids, which may
+// carry the `:` of the ids that §7's import gives: S:4CA2B1, A:0452, R1:T17).
+bool IsTargetId(std::string_view text);
 
 // The degrees to write for an angle held in radians, chosen so that the
 // reader's DegToRad (model/angles.h) gives back exactly `radians`: among
@@ -95,6 +99,8 @@ class CsvReader {
   double Number(int column) const;
   // The column's value, which must be an identifier ([A-Za-z0-9_.-]+).
   std::string Identifier(int column) const;
+  // The column's value, which must be a target id ([A-Za-z0-9_.:-]+).
+  std::string TargetId(int column) const;
 
   // Throws InputError "<file>:<current line>: <column name>: <what>".
   [[noreturn]] void Fail(int column, const std::string& what) const;

@@ -300,6 +300,11 @@ class BasicJsonNode {
     if (!IsIdentifier(s)) FailGot("must be an identifier ([A-Za-z0-9_.-]+)");
     return s;
   }
+  std::string TargetId() const {
+    const std::string s = String();
+    if (!IsTargetId(s)) FailGot("must be an identifier ([A-Za-z0-9_.:-]+)");
+    return s;
+  }
   // An array of exactly N finite numbers; each must also be >= 0 if
   // `non_negative`.
   template <size_t N>

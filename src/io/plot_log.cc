@@ -69,7 +69,7 @@ PlotLog ReadPlotLog(const std::string& path) {
     p.line = csv.line();
     p.time_s = csv.Number(c_time);
     p.radar = IndexOf(csv.Identifier(c_radar), &log.radar_ids, &radar_index);
-    p.target = IndexOf(csv.Identifier(c_target), &log.target_ids, &target_index);
+    p.target = IndexOf(csv.TargetId(c_target), &log.target_ids, &target_index);
 
     const double range_m = csv.Number(c_range);
     if (range_m < 0.0) csv.Fail(c_range, "negative range " + Quoted(csv.Field(c_range)));
@@ -121,9 +121,11 @@ void WritePlotLog(const std::string& path, const PlotLog& log) {
   };
   for (const std::vector<std::string>* ids : {&log.radar_ids, &log.target_ids}) {
     for (const std::string& id : *ids) {
-      if (!IsIdentifier(id)) {
-        throw InputError(InputErrorMessage(path, 0, ids == &log.radar_ids ? "radar" : "target",
-                                           "cannot write: not an identifier ([A-Za-z0-9_.-]+) " + Quoted(id)));
+      const bool radar = ids == &log.radar_ids;
+      if (radar ? !IsIdentifier(id) : !IsTargetId(id)) {
+        throw InputError(InputErrorMessage(path, 0, radar ? "radar" : "target",
+                                           radar ? "cannot write: not an identifier ([A-Za-z0-9_.-]+) " + Quoted(id)
+                                                 : "cannot write: not an identifier ([A-Za-z0-9_.:-]+) " + Quoted(id)));
       }
     }
   }

@@ -25,7 +25,7 @@ std::pair<int, std::string> Invalid(const ReferenceReport& r) {
   for (size_t i = 0; i < std::size(numbers); ++i) {
     if (!std::isfinite(numbers[i])) return {columns[i], "not finite (" + FormatDouble(numbers[i]) + ")"};
   }
-  if (!IsIdentifier(r.target)) return {kTarget, "not an identifier ([A-Za-z0-9_.-]+) " + Quoted(r.target)};
+  if (!IsTargetId(r.target)) return {kTarget, "not an identifier ([A-Za-z0-9_.:-]+) " + Quoted(r.target)};
   if (std::abs(r.position.lat_deg) > 90.0) {
     return {kLat, "latitude outside [-90, 90] degrees (" + FormatDouble(r.position.lat_deg) + ")"};
   }
@@ -53,7 +53,7 @@ ReferenceLog ReadReferenceLog(const std::string& path) {
   while (csv.NextRow()) {
     ReferenceReport r;
     r.time_s = csv.Number(c[kTime]);
-    r.target = csv.Identifier(c[kTarget]);
+    r.target = csv.TargetId(c[kTarget]);
     r.position.lat_deg = csv.Number(c[kLat]);
     r.position.lon_deg = csv.Number(c[kLon]);
     r.position.height_m = csv.Number(c[kHeight]);

@@ -265,7 +265,7 @@ std::map<std::string, TargetMotion> ParseTargetMotion(const JsonNode& targets, b
         t.OnlyKeys({"id", "accel_noise_mps2"});
       }
       const JsonNode id_node = t["id"];
-      const std::string id = id_node.Identifier();
+      const std::string id = id_node.TargetId();
       if (motion.count(id) != 0) id_node.Fail("duplicate target id " + Quoted(id));
       TargetMotion m;
       if (const auto a = t.Optional("accel_noise_mps2")) m.accel_noise_mps2 = a->Numbers<3>(true);
@@ -276,8 +276,8 @@ std::map<std::string, TargetMotion> ParseTargetMotion(const JsonNode& targets, b
   targets.RequireObject();
   for (auto it = targets.value().begin(); it != targets.value().end(); ++it) {
     const JsonNode t = targets.Member(it.key(), it.value());
-    if (!IsIdentifier(it.key())) {
-      t.Fail("target key must be a target id ([A-Za-z0-9_.-]+) or \"default\", got " + Quoted(it.key()));
+    if (!IsTargetId(it.key())) {
+      t.Fail("target key must be a target id ([A-Za-z0-9_.:-]+) or \"default\", got " + Quoted(it.key()));
     }
     t.RequireObject();
     t.OnlyKeys({"accel_noise_mps2"});
@@ -347,7 +347,7 @@ ProblemTarget ParseProblemTarget(const JsonNode& t) {
   t.RequireObject();
   t.OnlyKeys({"id", "enu_state", "accel_noise_mps2", "reference"});
   ProblemTarget target;
-  target.id = t["id"].Identifier();
+  target.id = t["id"].TargetId();
   target.enu_state = t["enu_state"].Numbers<6>();
   if (const auto a = t.Optional("accel_noise_mps2")) target.accel_noise_mps2 = a->Numbers<3>(true);
   if (const auto ref = t.Optional("reference")) {
@@ -446,7 +446,7 @@ json SensorsToJsonFor(const Sensors& sensors, const std::string& dest) {
     json targets = json::object();
     for (const auto& [id, m] : sensors.target_motion) {
       const std::string at = "targets." + id + ".accel_noise_mps2";
-      if (!IsIdentifier(id)) {
+      if (!IsTargetId(id)) {
         throw InputError(InputErrorMessage(dest, 0, "targets", "cannot write: not a target id " + Quoted(id)));
       }
       targets[id] = {{"accel_noise_mps2",

@@ -152,7 +152,7 @@ void WriteTruthTargets(const std::string& path, const std::vector<TruthTarget>& 
   for (size_t k = 0; k < rows.size(); ++k) {
     const TruthTarget& t = rows[k];
     const std::string row = "row " + std::to_string(k) + ": ";
-    if (!IsIdentifier(t.target)) WriteError(path, "target", row + "not an identifier " + Quoted(t.target));
+    if (!IsTargetId(t.target)) WriteError(path, "target", row + "not an identifier " + Quoted(t.target));
     FiniteForWrite(t.time_s, path, "time_s");
     for (int a = 0; a < 3; ++a) FiniteForWrite(t.x_ecef[a], path, kTruthTargetColumns[2 + a]);
     if (section6) {
@@ -198,7 +198,7 @@ std::vector<TruthTarget> ReadTruthTargets(const std::string& path) {
   while (csv.NextRow()) {
     TruthTarget t;
     t.time_s = csv.Number(c[0]);
-    t.target = csv.Identifier(c[1]);
+    t.target = csv.TargetId(c[1]);
     t.x_ecef = Eigen::Vector3d(csv.Number(c[2]), csv.Number(c[3]), csv.Number(c[4]));
     if (c_radar >= 0) {
       t.radar = csv.Identifier(c_radar);

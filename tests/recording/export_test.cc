@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <sstream>
 
@@ -247,6 +248,22 @@ TEST(Export, CommandLine) {
   EXPECT_THAT(bad_radar.err, ::testing::HasSubstr("--radar: 'R1=25'"));
   const auto foreign = testing::RunRadreg("export " + run + " --radar R1=25/1,R2=25/2 --plots x --out " + out, tmp);
   EXPECT_EQ(foreign.code, 2);
+  // An output that is an input (here through a symbolic link) is refused
+  // before anything is read or written, as in every command.
+  const std::string linked = tmp.Sub("linked");
+  std::filesystem::create_directories(linked);
+  const std::string plots_before = testing::ReadAll(run + "/plots.csv");
+  std::filesystem::create_symlink(run + "/plots.csv", linked + "/capture.pcap");
+  const auto over_input = testing::RunRadreg("export " + run + " --radar R1=25/1,R2=25/2 --out " + linked, tmp);
+  EXPECT_EQ(over_input.code, 2);
+  EXPECT_THAT(over_input.err, ::testing::HasSubstr("--out DIR (capture.pcap)"));
+  EXPECT_THAT(over_input.err, ::testing::HasSubstr("RUN_DIR (plots.csv)"));
+  EXPECT_EQ(testing::ReadAll(run + "/plots.csv"), plots_before);
+  std::filesystem::create_symlink(run + "/reference.csv", linked + "/R2.nmea");
+  std::filesystem::remove(linked + "/capture.pcap");
+  const auto over_reference = testing::RunRadreg("export " + run + " --radar R1=25/1,R2=25/2 --out " + linked, tmp);
+  EXPECT_EQ(over_reference.code, 2);
+  EXPECT_THAT(over_reference.err, ::testing::HasSubstr("RUN_DIR (reference.csv)"));
 }
 
 }  // namespace
