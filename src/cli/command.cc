@@ -58,6 +58,8 @@ const std::vector<Command>& Commands() {
        RunMonteCarloMerge},
       {"export", "a run folder as a recording: ASTERIX capture.pcap and NMEA per radar (SPEC §7)",
        RunExport},
+      {"import", "a recorded sortie (ASTERIX pcap + NMEA) as plots.csv, reference.csv, import.json (SPEC §7)",
+       RunImport},
       {"help", "list the commands", Help},
       {"version", "print the version", Version},
   };

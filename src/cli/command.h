@@ -60,6 +60,7 @@ int RunMonteCarloMerge(int argc, char** argv);
 int RunFilter(int argc, char** argv);
 int RunCompare(int argc, char** argv);
 int RunExport(int argc, char** argv);
+int RunImport(int argc, char** argv);
 
 }  // namespace radreg
 
