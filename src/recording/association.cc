@@ -22,6 +22,7 @@
 //  (ii) the relative bias is fitted by robust least squares (Ceres, Cauchy
 //       loss) over the aligned samples of the assigned pairs: B's range
 //       offset, range gain, azimuth and elevation biases, A's range offset,
+//       both radars' pitch and roll biases (once >= 3 targets are paired),
 //       and a translation (which is what A's own rotation about A looks like
 //       from B: (I - R)(A - B) is constant), with weak priors for the gauge.
 //       s is then the robust angle-like scale of the differences,
@@ -235,12 +236,21 @@ struct Prior {  // weak priors fixing the gauge: (value - 0) / std
     r[3] = bb[kAzimuth] / std_angle;
     r[4] = bb[kElevation] / std_angle;
     for (int k = 0; k < 3; ++k) r[5 + k] = shift[k] / std_shift;
+    r[8] = ba[kPitch] / std_angle;
+    r[9] = ba[kRoll] / std_angle;
+    r[10] = bb[kPitch] / std_angle;
+    r[11] = bb[kRoll] / std_angle;
     return true;
   }
 };
 
 void FitRelativeBias(const std::vector<AssociationPlot>& plots,
                      const std::vector<std::vector<Sample>>& assigned, double scale, RelativeBias* bias) {
+  // The pitch and roll biases are freed only with pairs of >= 3 targets:
+  // fitted to one trajectory they would bend the relative bias to it.
+  int pairs = 0;
+  for (const auto& samples : assigned) pairs += !samples.empty();
+  const bool attitude = pairs >= 3;
   ceres::Problem problem;
   int n = 0;
   for (const auto& samples : assigned) {
@@ -253,13 +263,14 @@ void FitRelativeBias(const std::vector<AssociationPlot>& plots,
     }
   }
   if (n < 8) return;
-  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Prior, 8, kNumBiases, kNumBiases, 3>(
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Prior, 12, kNumBiases, kNumBiases, 3>(
                                new Prior{2000.0, 2000.0, 0.01, DegToRad(10.0), 20000.0}),
                            nullptr, bias->a, bias->b, bias->shift);
   std::vector<int> a_fixed, b_fixed;
   for (int i = 0; i < kNumBiases; ++i) {
-    if (i != kRange) a_fixed.push_back(i);
-    if (i != kRange && i != kRangeGain && i != kAzimuth && i != kElevation) b_fixed.push_back(i);
+    const bool tilt = attitude && (i == kPitch || i == kRoll);
+    if (i != kRange && !tilt) a_fixed.push_back(i);
+    if (i == kYaw || ((i == kPitch || i == kRoll) && !tilt)) b_fixed.push_back(i);
   }
   problem.SetManifold(bias->a, new ceres::SubsetManifold(kNumBiases, a_fixed));
   problem.SetManifold(bias->b, new ceres::SubsetManifold(kNumBiases, b_fixed));

@@ -107,11 +107,15 @@ std::vector<size_t> MatchPlots(const PlotLog& original, const PlotLog& imported)
 }
 
 // Every original target is one imported target and the other way round.
-void ExpectSameTargets(const PlotLog& original, const PlotLog& imported, const std::vector<size_t>& match) {
+// With `allow_split`, an original target may be several imported ones (a
+// pair left unassociated) but never the other way round (a wrong merge).
+void ExpectSameTargets(const PlotLog& original, const PlotLog& imported, const std::vector<size_t>& match,
+                       bool allow_split = false) {
   std::map<int, int> to, from;
   for (size_t k = 0; k < imported.plots.size(); ++k) {
     const int a = original.plots[match[k]].target, b = imported.plots[k].target;
-    EXPECT_EQ(to.emplace(a, b).first->second, b) << "original " << original.target_ids[static_cast<size_t>(a)]
+    if (!allow_split)
+      EXPECT_EQ(to.emplace(a, b).first->second, b) << "original " << original.target_ids[static_cast<size_t>(a)]
                                                  << " split: " << imported.target_ids[static_cast<size_t>(b)];
     EXPECT_EQ(from.emplace(b, a).first->second, a) << "imported " << imported.target_ids[static_cast<size_t>(b)]
                                                    << " merges two targets";
@@ -239,7 +243,11 @@ INSTANTIATE_TEST_SUITE_P(ShippedProblems, ImportRoundTrip,
 // A sortie of many non-cooperative aircraft (track numbers only) in a
 // dense box, radars with biases of 2 deg and 300 m of opposite signs (4 deg
 // relative: 7 km at 100 km, more than the aircraft's spacing).
-Problem DenseScene(std::uint32_t seed, int aircraft) {
+struct SceneBiases {
+  double azimuth_deg = 2, elevation_deg = 0.5, range_m = 300, attitude_deg = 0;
+};
+
+Problem DenseScene(std::uint32_t seed, int aircraft, const SceneBiases& b = {}) {
   json p = json::parse(testing::ReadAll(SourcePath("problems/chen2012.json")));
   p["name"] = "dense";
   p["scans"] = 80;
@@ -247,8 +255,10 @@ Problem DenseScene(std::uint32_t seed, int aircraft) {
   for (int r = 0; r < 2; ++r) {
     const double s = r == 0 ? 1.0 : -1.0;
     p["radars"][r]["noise"] = {{"range_m", 20}, {"azimuth_deg", 0.1}, {"elevation_deg", 0.1}};
-    p["radars"][r]["bias"] = {{"range_m", 300 * s}, {"range_gain", 0},      {"azimuth_deg", 2 * s},
-                              {"elevation_deg", 0.5 * s}, {"yaw_deg", 0}, {"pitch_deg", 0}, {"roll_deg", 0}};
+    p["radars"][r]["bias"] = {{"range_m", b.range_m * s},           {"range_gain", 0},
+                              {"azimuth_deg", b.azimuth_deg * s},   {"elevation_deg", b.elevation_deg * s},
+                              {"yaw_deg", b.attitude_deg * s},      {"pitch_deg", b.attitude_deg * s},
+                              {"roll_deg", b.attitude_deg * s}};
   }
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -327,6 +337,44 @@ TEST(ImportAssociation, TracksUnderBiasesThatDefeatNearestNeighbour) {
     EXPECT_EQ(sortie.summary["counted"]["ambiguous_track_pairs"].get<long>(), 0);
   }
   EXPECT_EQ(pairs_total, 90);
+}
+
+// The bounds, opposite on the two radars: 3 deg azimuth, 2 deg
+// elevation, 500 m range, 1 deg on each attitude angle; 10 runs of 30
+// aircraft: >= 99 % of the cross-radar track pairs associated, none wrong
+// (a pair not associated stays two single-radar targets).
+TEST(ImportAssociation, TenRunsAtTheLargestBiases) {
+  SceneBiases b;
+  b.azimuth_deg = 3;
+  b.elevation_deg = 2;
+  b.range_m = 500;
+  b.attitude_deg = 1;
+  long right = 0, pairs = 0, ambiguous = 0;
+  for (std::uint32_t seed = 100; seed < 110; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    TempDir tmp;
+    const std::string run = tmp.Sub("run"), exported = tmp.Sub("exported");
+    SimulateProblemInto(DenseScene(seed, 30, b), 0, run);
+    Export(run, exported);
+    const PlotLog original = ReadPlotLog(run + "/plots.csv");
+    const ImportedSortie sortie = ImportRecording(ImportOf(exported, tmp.Sub("imported")));
+    const std::vector<size_t> match = MatchPlots(original, sortie.plots);
+    ExpectSameTargets(original, sortie.plots, match, /*allow_split=*/true);
+    ambiguous += sortie.summary["counted"]["ambiguous_track_pairs"].get<long>();
+    // A pair is right when both radars' plots of one aircraft carry one X id.
+    std::map<int, std::set<std::string>> ids_of;  // original target -> imported ids
+    for (size_t k = 0; k < match.size(); ++k) {
+      ids_of[original.plots[match[k]].target].insert(
+          sortie.plots.target_ids[static_cast<size_t>(sortie.plots.plots[k].target)]);
+    }
+    for (const auto& [target, ids] : ids_of) {
+      ++pairs;
+      right += ids.size() == 1 && ids.begin()->at(0) == 'X';
+    }
+  }
+  std::cout << "cross-radar track pairs associated right: " << right << " of " << pairs << " (" << ambiguous
+            << " left apart as ambiguous), none wrong\n";
+  EXPECT_GE(right, 0.99 * static_cast<double>(pairs));
 }
 
 TEST(ImportAssociation, OneCodeWornByTwoAircraftIsSplitInOrderOfFirstPlot) {
