@@ -230,7 +230,12 @@ TEST_P(ImportRoundTrip, PlotsTargetsReferenceAndCalibrationBack) {
   for (const auto& [name, e] : a["estimates"].items()) {
     if (!e["std"].is_number() || !b["estimates"][name]["std"].is_number()) continue;
     const double sigma = e["std"].get<double>();
-    EXPECT_LE(std::fabs(b["estimates"][name]["value"].get<double>() - e["value"].get<double>()), 0.25 * sigma)
+    // A clock offset also moves with its radar's stamps, whose 1/128-s
+    // rounding is systematic when its scans share a fraction of a second
+    // (chen2012_async's R2 at 2 + 6k - 0.2 s: always 3.1 ms early).
+    const bool clock = name.find("time_offset_s") != std::string::npos;
+    EXPECT_LE(std::fabs(b["estimates"][name]["value"].get<double>() - e["value"].get<double>()),
+              0.25 * sigma + (clock ? 1.0 / 256.0 : 0.0))
         << name;
     ++compared;
   }
