@@ -114,9 +114,10 @@ void ExpectSameTargets(const PlotLog& original, const PlotLog& imported, const s
   std::map<int, int> to, from;
   for (size_t k = 0; k < imported.plots.size(); ++k) {
     const int a = original.plots[match[k]].target, b = imported.plots[k].target;
-    if (!allow_split)
+    if (!allow_split) {
       EXPECT_EQ(to.emplace(a, b).first->second, b) << "original " << original.target_ids[static_cast<size_t>(a)]
-                                                 << " split: " << imported.target_ids[static_cast<size_t>(b)];
+                                                   << " split: " << imported.target_ids[static_cast<size_t>(b)];
+    }
     EXPECT_EQ(from.emplace(b, a).first->second, a) << "imported " << imported.target_ids[static_cast<size_t>(b)]
                                                    << " merges two targets";
   }
