@@ -383,6 +383,52 @@ TEST(ImportAssociation, TenRunsAtTheLargestBiases) {
   EXPECT_GE(right, 0.99 * static_cast<double>(pairs));
 }
 
+// The calibration from the associated plots of such a sortie: every bias
+// the data determine, alone or with the prior (and R<i>.azimuth_minus_yaw_deg, which they determine
+// on a stabilised platform) within 4 sigma of the truth.
+TEST(ImportAssociation, CalibrationFromTheAssociatedPlotsFindsTheTruth) {
+  SceneBiases b;
+  b.azimuth_deg = 3;
+  b.elevation_deg = 2;
+  b.range_m = 500;
+  b.attitude_deg = 1;
+  TempDir tmp;
+  const std::string run = tmp.Sub("run"), exported = tmp.Sub("exported"), out = tmp.Sub("imported");
+  const Problem problem = DenseScene(100, 30, b);
+  SimulateProblemInto(problem, 0, run);
+  Export(run, exported);
+  std::ostringstream summary;
+  RunImportRecording(ImportOf(exported, out), summary);
+  Sensors sensors = problem.ToSensors();
+  const TargetMotion motion = sensors.target_motion.begin()->second;
+  sensors.target_motion.clear();
+  sensors.target_motion["default"] = motion;
+  WriteSensors(tmp.Sub("sensors.json"), sensors);
+  const auto e = RunRadreg("calibrate --plots " + out + "/plots.csv --sensors " + tmp.Sub("sensors.json") +
+                               " --report " + tmp.Sub("report.json"),
+                           tmp);
+  ASSERT_EQ(e.code, 0) << e.err;
+  const json report = json::parse(testing::ReadAll(tmp.Sub("report.json")));
+  const json truth = json::parse(testing::ReadAll(run + "/truth.json"))["biases"];
+  int checked = 0;
+  for (const auto& [name, est] : report["estimates"].items()) {
+    const std::string by = est["determined_by"].get<std::string>();
+    if ((by != "data" && by != "data+prior") || !est["std"].is_number()) continue;
+    EXPECT_LE(std::fabs(est["value"].get<double>() - truth[name].get<double>()), 4.0 * est["std"].get<double>())
+        << name;
+    std::cout << name << ": " << (est["value"].get<double>() - truth[name].get<double>()) / est["std"].get<double>()
+              << " sigma from the truth\n";
+    ++checked;
+  }
+  for (const char* radar : {"R1", "R2"}) {
+    const json& d = report["derived"][std::string(radar) + ".azimuth_minus_yaw_deg"];
+    ASSERT_TRUE(d["std"].is_number()) << radar;
+    const double t = truth[std::string(radar) + ".azimuth_deg"].get<double>() - truth[std::string(radar) + ".yaw_deg"].get<double>();
+    EXPECT_LE(std::fabs(d["value"].get<double>() - t), 4.0 * d["std"].get<double>()) << radar;
+  }
+  EXPECT_GE(checked, 4);
+}
+
 TEST(ImportAssociation, OneCodeWornByTwoAircraftIsSplitInOrderOfFirstPlot) {
   // Two aircraft far apart, both squawking 0452; a third with a Mode S address.
   json p = json::parse(testing::ReadAll(SourcePath("problems/chen2012.json")));
