@@ -226,12 +226,12 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
     std::string id;
     if (r.has_address) {
       id = "S:" + Hex6(r.address);
-    } else if (r.has_mode3a && !r.mode3a_g) {
+    } else if (r.has_mode3a) {  // SPEC §7: any I048/070 (its V, G, L bits are not a reason to drop it)
       id = "A:" + Octal4(r.mode3a);
     } else if (r.has_track) {
       id = radar_ids[static_cast<size_t>(radar)] + ":T" + std::to_string(r.track);
     } else {
-      skipped.Add("cat048_no_identity", at + "I048/220, I048/070, I048/161: none usable");
+      skipped.Add("cat048_no_identity", at + "I048/220, I048/070, I048/161: none");
       continue;
     }
     const double utc = UtcNearFrame(Cat048TimeOfDayS(r), rec.frame_ns);

@@ -9,7 +9,7 @@
 //   cat048_unknown_source (a SAC/SIC not in --radar), cat048_no_time (no
 //   I048/140), cat048_test_target (I048/020 TST), cat048_no_position (no
 //   I048/040), cat048_no_height (no I048/110), cat048_zero_range (ρ = 0:
-//   no elevation), cat048_no_identity (no I048/220, usable I048/070 or
+//   no elevation), cat048_no_identity (no I048/220, I048/070 or
 //   I048/161), plot_outside_navigation / plot_in_navigation_gap (position),
 //   plot_outside_attitude / plot_in_attitude_gap (PASHR of an unstabilised
 //   radar); kept and counted: simulated (I048/020 SIM), elevation_clamped
