@@ -94,6 +94,13 @@ double Variance(const Sample& s, double scale) { return scale * scale * s.range2
 // Time alignment of b's plots on a's.
 std::vector<Sample> Align(const Track& a, const Track& b, const std::vector<AssociationPlot>& plots) {
   std::vector<Sample> out;
+  // Tracks that do not overlap in time have nothing to align (the common
+  // case in a long recording: O(1) instead of a pass over both).
+  const auto time_of = [&](int k) { return plots[static_cast<size_t>(k)].time_s; };
+  if (a.plots.size() < 2 || b.plots.empty() || time_of(b.plots.back()) < time_of(a.plots.front()) ||
+      time_of(b.plots.front()) > time_of(a.plots.back())) {
+    return out;
+  }
   size_t k = 0;
   for (const int pb : b.plots) {
     const double t = plots[static_cast<size_t>(pb)].time_s;
