@@ -166,6 +166,36 @@ std::string Hex6(uint32_t a) {
   return s.str();
 }
 
+// The records of one instant packed into data blocks of at most
+// kMaxBlockOctets (3 octets of CAT and LEN each), then sent as one UDP
+// datagram per block.
+class BlockPacker {
+ public:
+  void Add(std::vector<uint8_t> record) {
+    if (octets_ + record.size() > kMaxBlockOctets) {
+      blocks_.emplace_back();
+      octets_ = 3;
+    }
+    octets_ += record.size();
+    blocks_.back().push_back(std::move(record));
+  }
+  void Emit(int category, int64_t time_ns, uint32_t src_ip, std::vector<UdpDatagram>* datagrams) const {
+    for (const auto& block : blocks_) {
+      UdpDatagram d;
+      d.time_ns = time_ns;
+      d.src_ip = src_ip;
+      d.dst_ip = kDestinationIp;
+      d.src_port = d.dst_port = kAsterixPort;
+      d.payload = AsterixBlock(category, block);
+      datagrams->push_back(std::move(d));
+    }
+  }
+
+ private:
+  std::vector<std::vector<std::vector<uint8_t>>> blocks_ = std::vector<std::vector<std::vector<uint8_t>>>(1);
+  size_t octets_ = 3;
+};
+
 }  // namespace
 
 uint32_t ModeSAddressOfId(const std::string& id, bool* ok) {
@@ -358,8 +388,7 @@ void ExportRun(const ExportOptions& options, std::ostream& summary) {
     }
     const size_t radar = static_cast<size_t>(log.plots[i].radar);
     const RadarSource& source = source_of[radar];
-    std::vector<std::vector<std::vector<uint8_t>>> blocks(1);
-    size_t block_octets = 3;
+    BlockPacker blocks;
     for (size_t k = i; k < j; ++k) {
       const Plot& p = log.plots[k];
       const std::string at = plots_path + ":" + std::to_string(p.line);
@@ -418,23 +447,10 @@ void ExportRun(const ExportOptions& options, std::ostream& summary) {
              AbsAngleDiffDeg(raw.attitude->pitch_deg, RadToDeg(p.attitude.pitch)),
              AbsAngleDiffDeg(raw.attitude->roll_deg, RadToDeg(p.attitude.roll))});
       }
-      std::vector<uint8_t> record = EncodeCat048Record(r);
-      if (block_octets + record.size() > kMaxBlockOctets) {
-        blocks.emplace_back();
-        block_octets = 3;
-      }
-      block_octets += record.size();
-      blocks.back().push_back(std::move(record));
+      blocks.Add(EncodeCat048Record(r));
     }
-    for (const auto& block : blocks) {
-      UdpDatagram d;
-      d.time_ns = Nanoseconds(epoch_utc_s + log.plots[i].time_s);
-      d.src_ip = 0x0A000000u | static_cast<uint32_t>(source.sac) << 8 | static_cast<uint32_t>(source.sic);
-      d.dst_ip = kDestinationIp;
-      d.src_port = d.dst_port = kAsterixPort;
-      d.payload = AsterixBlock(48, block);
-      datagrams.push_back(std::move(d));
-    }
+    blocks.Emit(48, Nanoseconds(epoch_utc_s + log.plots[i].time_s),
+                0x0A000000u | static_cast<uint32_t>(source.sac) << 8 | static_cast<uint32_t>(source.sic), &datagrams);
     i = j;
   }
 
@@ -445,8 +461,7 @@ void ExportRun(const ExportOptions& options, std::ostream& summary) {
   while (i < reference.reports.size()) {
     size_t j = i;
     while (j < reference.reports.size() && reference.reports[j].time_s == reference.reports[i].time_s) ++j;
-    std::vector<std::vector<std::vector<uint8_t>>> blocks(1);
-    size_t block_octets = 3;
+    BlockPacker blocks;
     for (size_t k = i; k < j; ++k) {
       const ReferenceReport& rep = reference.reports[k];
       const std::string at = reference_path + ":" + std::to_string(rep.line);
@@ -481,23 +496,9 @@ void ExportRun(const ExportOptions& options, std::ostream& summary) {
       ++gva_count[r.gva];
       if (r.nacp == 0) ++nacp_zero;
       if (r.gva == 0) ++gva_zero;
-      std::vector<uint8_t> record = EncodeCat021Record(r);
-      if (block_octets + record.size() > kMaxBlockOctets) {
-        blocks.emplace_back();
-        block_octets = 3;
-      }
-      block_octets += record.size();
-      blocks.back().push_back(std::move(record));
+      blocks.Add(EncodeCat021Record(r));
     }
-    for (const auto& block : blocks) {
-      UdpDatagram d;
-      d.time_ns = Nanoseconds(epoch_utc_s + reference.reports[i].time_s);
-      d.src_ip = 0x0A000000u;
-      d.dst_ip = kDestinationIp;
-      d.src_port = d.dst_port = kAsterixPort;
-      d.payload = AsterixBlock(21, block);
-      datagrams.push_back(std::move(d));
-    }
+    blocks.Emit(21, Nanoseconds(epoch_utc_s + reference.reports[i].time_s), 0x0A000000u, &datagrams);
     i = j;
   }
   std::stable_sort(datagrams.begin(), datagrams.end(),
