@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
+#include <string>
 
 #include <gflags/gflags.h>
 #include <glog/logging.h>
@@ -72,17 +74,18 @@ DEFINE_double(abcm_max_elevation_deg, radreg::kDefaultAbcmMaxElevationDeg,
 
 namespace radreg {
 
-std::vector<ReferencePoint> ReferencePoints(const ReferenceLog& log, const CalibrationData& data) {
+std::vector<ReferencePoint> ReferencePoints(const ReferenceLog& log, const CalibrationData& data,
+                                            std::map<std::string, int>* without_plots) {
   std::vector<ReferencePoint> out;
+  std::map<std::string, int> skipped;
   for (const ReferenceReport& r : log.reports) {
     ReferencePoint p;
     p.target = -1;
     for (size_t t = 0; t < data.target_ids.size(); ++t)
       if (data.target_ids[t] == r.target) p.target = static_cast<int>(t);
     if (p.target < 0) {
-      throw InputError(InputErrorMessage(log.source, r.line, "target",
-                                         "reference target \"" + r.target + "\" has no plots in " +
-                                             data.plots_source));
+      ++skipped[r.target];
+      continue;
     }
     p.time_s = r.time_s;
     p.ecef = EcefFromGeodetic(r.position);
@@ -92,6 +95,14 @@ std::vector<ReferencePoint> ReferencePoints(const ReferenceLog& log, const Calib
     p.line = r.line;
     out.push_back(p);
   }
+  if (!log.reports.empty() && out.empty()) {
+    throw InputError(InputErrorMessage(log.source, 0, "target",
+                                       "none of the " + std::to_string(log.reports.size()) +
+                                           " reference reports is of a target with plots in " + data.plots_source +
+                                           " (reference targets: " + skipped.begin()->first +
+                                           (skipped.size() > 1 ? ", ..." : "") + ")"));
+  }
+  if (without_plots) *without_plots = std::move(skipped);
   return out;
 }
 
@@ -191,11 +202,26 @@ int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
   if (context.truth && !options.observe) RequireTruthFor(*context.truth, data.radar_ids);
   CalibrateOptions with_reference;
   const BatchOptions* batch = &options.batch;
+  std::map<std::string, int> references_without_plots;  // target id -> reports
   if (!options.reference_path.empty()) {
     with_reference = options;
     with_reference.batch.trajectory.reference =
-        ReferencePoints(ReadReferenceLog(options.reference_path), data);
+        ReferencePoints(ReadReferenceLog(options.reference_path), data, &references_without_plots);
     batch = &with_reference.batch;
+  }
+  std::string without_plots_warning;
+  if (!references_without_plots.empty()) {
+    int reports = 0;
+    std::string ids;
+    for (const auto& [id, n] : references_without_plots) {
+      reports += n;
+      if (ids.size() < 200) ids += (ids.empty() ? "" : ", ") + id;
+    }
+    without_plots_warning = options.reference_path + ": " + std::to_string(reports) + " reference reports of " +
+                            std::to_string(references_without_plots.size()) +
+                            " targets without plots in " + options.plots_path + " skipped (" + ids +
+                            (ids.size() >= 200 ? ", ..." : "") + "): they tie no trajectory";
+    LOG(WARNING) << without_plots_warning;
   }
   LOG(INFO) << data.plots.size() << " plots of " << data.radar_ids.size() << " radars, "
             << data.groups.size() << " (target, instant) groups";
@@ -212,8 +238,8 @@ int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
       start_time_offsets.push_back(context.truth->TimeOffset(t));
     }
   }
-  const CalibrationResult result =
-      RunBatch(data, sensors, *batch, !options.observe, start, start_time_offsets);
+  CalibrationResult result = RunBatch(data, sensors, *batch, !options.observe, start, start_time_offsets);
+  if (!without_plots_warning.empty()) result.warnings.push_back(without_plots_warning);
   const nlohmann::json report = ReportToJson(result, context);
   if (options.report_path == "-") {
     std::cout << report.dump(2) << "\n";

@@ -16,6 +16,7 @@
 #ifndef RADREG_CLI_CALIBRATE_H_
 #define RADREG_CLI_CALIBRATE_H_
 
+#include <map>
 #include <ostream>
 #include <string>
 
@@ -56,9 +57,11 @@ struct CalibrateOptions {
 int CalibrateImpl(const CalibrateOptions& options, std::ostream& out);
 
 // The reports of a reference log as the trajectory formulation uses them
-// (ECEF, ENU rotation at the reported position). InputError naming the line
-// for a target without plots in the log.
-std::vector<ReferencePoint> ReferencePoints(const ReferenceLog& log, const CalibrationData& data);
+// (ECEF, ENU rotation at the reported position). Reports of a target the
+// plot log has no plots of (ADS-B of an aircraft no radar saw) tie nothing:
+// they are skipped and counted per target id in *without_plots (when given).
+std::vector<ReferencePoint> ReferencePoints(const ReferenceLog& log, const CalibrationData& data,
+                                            std::map<std::string, int>* without_plots = nullptr);
 
 }  // namespace radreg
 

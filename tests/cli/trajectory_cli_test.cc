@@ -58,6 +58,39 @@ TEST(TrajectoryCli, CalibratesClockOffsetsWithAReference) {
   EXPECT_GT(j["trajectory"]["reference_reports_used"].get<int>(), 0);
 }
 
+// ADS-B of an aircraft no radar saw (an import writes none, a user's own
+// file may): its reports tie no trajectory, so they are skipped, counted and
+// warned about, and the calibration uses the rest; a file of only such
+// reports is an error.
+TEST(TrajectoryCli, ReferenceReportsOfTargetsWithoutPlotsAreSkippedWithAWarning) {
+  TempDir tmp;
+  const std::string run = SimulateShortAdsb(tmp);
+  std::string reference = ReadBytes(run + "/reference.csv");
+  const std::string header = reference.substr(0, reference.find('\n') + 1);
+  const std::string extra = "10,S:ABCDEF,40.2,116.2,9000,10,20\n11,S:ABCDEF,40.2,116.2,9000,10,20\n"
+                            "12,S:000BAD,40.3,116.1,8000,10,20\n";
+  const std::string with_extra = WriteText(tmp, "with_extra.csv", reference + extra);
+  const std::string report = tmp.Sub("report.json");
+  const Exit e = RunRadreg("calibrate --plots " + run + "/plots.csv --sensors " + run +
+                               "/sensors.json --reference " + with_extra + " --report " + report,
+                           tmp);
+  ASSERT_EQ(e.code, 0) << e.err;
+  EXPECT_THAT(e.out, HasSubstr("3 reference reports of 2 targets without plots"));
+  const auto j = nlohmann::json::parse(ReadBytes(report));
+  EXPECT_EQ(j["formulation"], "trajectory");
+  bool warned = false;
+  for (const auto& w : j["warnings"])
+    warned = warned || w.get<std::string>().find("S:000BAD, S:ABCDEF") != std::string::npos;
+  EXPECT_TRUE(warned) << j["warnings"].dump();
+
+  const std::string only_extra = WriteText(tmp, "only_extra.csv", header + extra);
+  const Exit none = RunRadreg("calibrate --plots " + run + "/plots.csv --sensors " + run +
+                                  "/sensors.json --reference " + only_extra + " --report " + tmp.Sub("r2.json"),
+                              tmp);
+  EXPECT_NE(none.code, 0);
+  EXPECT_THAT(none.err, HasSubstr("none of the 3 reference reports is of a target with plots in"));
+}
+
 TEST(TrajectoryCli, UsageErrors) {
   TempDir tmp;
   const std::string run = SourcePath("data/chen2012_run0");
