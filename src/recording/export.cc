@@ -12,6 +12,7 @@
 
 #include "data/plot.h"
 #include "data/reference.h"
+#include "geodesy/geodesy.h"
 #include "io/atomic_file.h"
 #include "io/input_error.h"
 #include "io/plot_log.h"
@@ -132,13 +133,9 @@ NavSample SampleAt(const std::vector<PlatformRecord>& r, double t, double epoch_
   return s;
 }
 
-// Distance (m) between two nearby geodetic points (local flat approximation
-// on the WGS-84 mean radius; used only for the summary's deviation).
-double ApproxDistanceM(const Geodetic& a, const Geodetic& b) {
-  const double north = DegToRad(b.lat_deg - a.lat_deg) * kMeanEarthRadiusM;
-  const double east = DegToRad(b.lon_deg - a.lon_deg) * kMeanEarthRadiusM * std::cos(DegToRad(a.lat_deg));
-  const double up = b.height_m - a.height_m;
-  return std::sqrt(north * north + east * east + up * up);
+// Distance (m) between two geodetic points, through ECEF (GeographicLib).
+double DistanceM(const Geodetic& a, const Geodetic& b) {
+  return (EcefFromGeodetic(b) - EcefFromGeodetic(a)).norm();
 }
 
 double AbsAngleDiffDeg(double a, double b) {
@@ -439,7 +436,7 @@ void ExportRun(const ExportOptions& options, std::ostream& summary) {
       // The resampled navigation at the raw stamp against the log's record.
       const PoseAt raw = InterpolatePose(tracks[radar], epoch_utc_s + p.time_s, kMaxNavGapS);
       CHECK(raw.position);
-      max_position_deviation_m = std::max(max_position_deviation_m, ApproxDistanceM(*raw.position, p.radar_position));
+      max_position_deviation_m = std::max(max_position_deviation_m, DistanceM(*raw.position, p.radar_position));
       if (unstabilised[radar]) {
         CHECK(raw.attitude);
         max_attitude_deviation_deg = std::max(
