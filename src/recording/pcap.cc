@@ -1,6 +1,7 @@
 #include "recording/pcap.h"
 
 #include <array>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -423,6 +424,14 @@ CaptureContents ReadCaptureBytes(const std::string& source, const uint8_t* data,
 }
 
 CaptureContents ReadCapture(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
+    throw InputError(InputErrorMessage(path, 0, "",
+                                       std::filesystem::is_directory(path, ec)
+                                           ? "is a directory, not a capture file"
+                                           : "is not a regular file (a device or a pipe): a capture is read whole "
+                                             "from a file"));
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(InputErrorMessage(path, 0, "", "cannot open"));
   in.seekg(0, std::ios::end);

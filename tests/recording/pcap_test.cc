@@ -216,6 +216,23 @@ TEST(Pcap, FragmentsNonIpv4NonUdpAndUnsupportedLinksAreCounted) {
   EXPECT_EQ(u.skipped.Count("link_type_unsupported"), 1);
 }
 
+// A directory or a device named as the capture is refused by name, not
+// read (/dev/zero would report "0 bytes", its size, or never end).
+TEST(Pcap, ADirectoryOrDeviceIsNotACapture) {
+  try {
+    ReadCapture("/dev/zero");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/dev/zero: is not a regular file"), std::string::npos) << e.what();
+  }
+  try {
+    ReadCapture("/tmp");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/tmp: is a directory, not a capture file"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Pcap, TruncatedFileKeepsWhatCameBefore) {
   const Bytes whole = Pcap({Ethernet(Ipv4Udp(kPayload)), Ethernet(Ipv4Udp(kPayload))}, false, false);
   const size_t second = 24 + 16 + 60;
