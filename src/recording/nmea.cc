@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "io/input_error.h"
+#include "io/regular_file.h"
 
 namespace radreg {
 namespace {
@@ -395,6 +396,7 @@ NavTrack ParseNmea(const std::string& source, const std::string& text, const Nme
 }
 
 NavTrack ReadNmea(const std::string& path, const NmeaOptions& options) {
+  RequireRegularFile(path, "an NMEA log");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(InputErrorMessage(path, 0, "", "cannot open"));
   std::ostringstream text;

@@ -8,6 +8,7 @@
 
 #include "io/atomic_file.h"
 #include "io/input_error.h"
+#include "io/regular_file.h"
 
 namespace radreg {
 namespace {
@@ -424,14 +425,7 @@ CaptureContents ReadCaptureBytes(const std::string& source, const uint8_t* data,
 }
 
 CaptureContents ReadCapture(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
-    throw InputError(InputErrorMessage(path, 0, "",
-                                       std::filesystem::is_directory(path, ec)
-                                           ? "is a directory, not a capture file"
-                                           : "is not a regular file (a device or a pipe): a capture is read whole "
-                                             "from a file"));
-  }
+  RequireRegularFile(path, "a capture file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(InputErrorMessage(path, 0, "", "cannot open"));
   in.seekg(0, std::ios::end);

@@ -6,6 +6,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <string>
+#include <utility>
+
 #include "io/input_error.h"
 
 namespace radreg {
@@ -20,6 +23,20 @@ std::string Lines(std::initializer_list<std::string> bodies) {
 }
 
 const double kDay2026 = 20454.0 * 86400.0;  // 2026-01-01 00:00 UTC, s since 1970
+
+// A device or a directory named as the navigation is refused by name
+// (/dev/zero would never end, a directory would say "no ZDA").
+TEST(Nmea, ADirectoryOrDeviceIsNotAnNmeaLog) {
+  for (const auto& [path, what] : {std::pair<std::string, std::string>{"/dev/zero", "/dev/zero: is not a regular file"},
+                                   {"/tmp", "/tmp: is a directory, not an NMEA log"}}) {
+    try {
+      ReadNmea(path, NmeaOptions{});
+      ADD_FAILURE() << path << ": no error";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  }
+}
 
 TEST(Nmea, CivilDays) {
   EXPECT_EQ(DaysFromCivil(1970, 1, 1), 0);
