@@ -20,7 +20,9 @@
 #include "io/reference_io.h"
 #include "io/sensors_io.h"
 #include "io/truth_io.h"
+#include "report/limits.h"
 #include "report/report.h"
+#include "report/stability.h"
 
 DEFINE_string(formulation, "auto",
               "auto (chosen from the data: trajectory when a --reference is given, when a clock "
@@ -57,6 +59,16 @@ DEFINE_bool(estimate_common_clock_offset, false,
 DEFINE_string(truth, "", "calibrate: truth.json of a simulated run, to print truth and error in σ.");
 DEFINE_string(at, "", "observe: evaluate at the biases of this truth.json instead of the prior mean.");
 DEFINE_string(rectified, "", "calibrate: write the plots rectified by the estimates to this CSV.");
+DEFINE_double(window_s, 0.0,
+              "calibrate: also re-estimate the biases on consecutive windows [t0 + kW, t0 + (k+1)W) of the "
+              "plots' time_s (each solved like the whole log: same prior, same formulation) and test per "
+              "quantity \"constant over the sortie\" (χ² of the window estimates, p-value; SPEC §5.4 "
+              "stability); a p-value below 0.01 is warned about. 0: no windows. At most 1000 windows.");
+DEFINE_string(limits, "",
+              "calibrate: limits.json, a maximum |value| per bias (SPEC §2 name, for every radar, or a full "
+              "name such as R2.range_gain for one) or derived quantity, in file units; each gets pass "
+              "(its 95 % interval inside ±limit), fail (outside), cannot tell (straddling, or no std) or "
+              "fixed, in the table and the report (SPEC §5.4 limits).");
 DEFINE_bool(allow_radars_without_plots, false,
             "Accept a sensors file naming radars that have no plots in the log (their biases are not "
             "estimated and the report lists them) instead of refusing it.");
@@ -132,8 +144,13 @@ void CalibrateOptions::Check() const {
   CheckOutputPaths({{"--plots", plots_path},
                     {"--sensors", sensors_path},
                     {observe ? "--at" : "--truth", truth_path},
-                    {"--reference", reference_path}},
+                    {"--reference", reference_path},
+                    {"--limits", limits_path}},
                    {{"--report", report_path}, {"--rectified", rectified_path}});
+  if (!(window_s >= 0.0) || !std::isfinite(window_s))
+    throw UsageError("--window_s must be a finite number of seconds >= 0 (0: no stability windows)");
+  if (observe && (window_s != 0.0 || !limits_path.empty()))
+    throw UsageError("--window_s and --limits are flags of 'radreg calibrate'");
   if (batch.max_iterations < 0) throw UsageError("--max_iterations must be >= 0");
   if (batch.threads < 1 || batch.threads > kMaxThreads)
     throw UsageError("--threads must be in [1, " + std::to_string(kMaxThreads) + "], got " +
@@ -195,18 +212,26 @@ int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
     if (choice.formulation != Formulation::kTrajectory) RequireSimultaneous(log.source, &validation);
   }
   LOG(INFO) << FormulationName(choice.formulation) << " formulation, " << choice.reason;
-  ReportContext context{options.plots_path, options.sensors_path, std::nullopt, std::move(validation)};
+  ReportContext context;
+  context.plots_path = options.plots_path;
+  context.sensors_path = options.sensors_path;
+  context.data_checks = std::move(validation);
   context.formulation_reason = choice.reason;
   if (!options.truth_path.empty()) context.truth = ReadTruth(options.truth_path);
   const CalibrationData data = PrepareCalibrationData(log, sensors);
   if (context.truth && !options.observe) RequireTruthFor(*context.truth, data.radar_ids);
+  if (!options.limits_path.empty()) {
+    context.limits = ReadLimits(options.limits_path);
+    CheckLimitNames(*context.limits, data.radar_ids);
+  }
   CalibrateOptions with_reference;
   const BatchOptions* batch = &options.batch;
   std::map<std::string, int> references_without_plots;  // target id -> reports
+  std::optional<ReferenceLog> reference;
   if (!options.reference_path.empty()) {
+    reference = ReadReferenceLog(options.reference_path);
     with_reference = options;
-    with_reference.batch.trajectory.reference =
-        ReferencePoints(ReadReferenceLog(options.reference_path), data, &references_without_plots);
+    with_reference.batch.trajectory.reference = ReferencePoints(*reference, data, &references_without_plots);
     batch = &with_reference.batch;
   }
   std::string without_plots_warning;
@@ -240,6 +265,35 @@ int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
   }
   CalibrationResult result = RunBatch(data, sensors, *batch, !options.observe, start, start_time_offsets);
   if (!without_plots_warning.empty()) result.warnings.push_back(without_plots_warning);
+  if (options.window_s > 0.0 && !options.observe) {
+    // Each window solved like the whole log: same sensors (prior), same
+    // formulation and options; the trajectory formulation's interval and
+    // frame pinned to the whole log's so that every window has one model.
+    BatchOptions window_batch = *batch;
+    window_batch.log_per_solve = false;
+    if (result.trajectory) {
+      window_batch.trajectory.interval_s = result.trajectory->interval_s;
+      window_batch.trajectory.frame_origin = result.trajectory->frame_origin;
+    }
+    const auto solve = [&](const PlotLog& window) {
+      ValidationOptions window_checks;
+      window_checks.allow_radars_without_plots = true;
+      window_checks.require_simultaneous = false;
+      ValidationReport v = ValidatePlotLog(window, sensors, window_checks);
+      if (window_batch.formulation != Formulation::kTrajectory) RequireSimultaneous(window.source, &v);
+      const CalibrationData window_data = PrepareCalibrationData(window, sensors);
+      BatchOptions b = window_batch;
+      if (reference) b.trajectory.reference = ReferencePoints(*reference, window_data);
+      return RunBatch(window_data, sensors, b, true, PriorMeans(window_data, sensors));
+    };
+    std::map<std::string, double> gross_range_at_m;  // the whole log's r̄: one gross range in every window
+    for (size_t k = 0; k < result.radar_ids.size(); ++k) gross_range_at_m[result.radar_ids[k]] = result.mean_range_m[k];
+    context.stability = AnalyseStability(log, options.window_s, solve, gross_range_at_m);
+    for (const std::string& w : context.stability->warnings) {
+      LOG(WARNING) << w;
+      result.warnings.push_back(w);
+    }
+  }
   const nlohmann::json report = ReportToJson(result, context);
   if (options.report_path == "-") {
     std::cout << report.dump(2) << "\n";
@@ -292,6 +346,8 @@ CalibrateOptions FromFlags(bool observe) {
   o.truth_path = observe ? FLAGS_at : FLAGS_truth;
   o.rectified_path = FLAGS_rectified;
   o.reference_path = FLAGS_reference;
+  o.limits_path = FLAGS_limits;
+  o.window_s = FLAGS_window_s;
   try {
     o.batch.model = ParseAbcmLinearization(ParseModel(FLAGS_model), FLAGS_abcm_linearization);
     o.auto_formulation = FLAGS_formulation == "auto";

@@ -5,6 +5,7 @@
 //                    [--trajectory_interval_s T] [--fusion_center lat,lon,h]
 //                    [--reference reference.csv]
 //                    [--truth truth.json] [--rectified out.csv]
+//                    [--window_s W] [--limits limits.json]
 //   radreg observe   --plots P --sensors S --report R.json [--at truth.json]
 //                    [--model ...] [--formulation ...]
 //
@@ -34,6 +35,8 @@ struct CalibrateOptions {
   std::string truth_path;      // calibrate: --truth; observe: --at
   std::string rectified_path;  // calibrate only
   std::string reference_path;  // --reference (trajectory formulation)
+  std::string limits_path;     // calibrate: --limits (SPEC §5.4 limits)
+  double window_s = 0.0;       // calibrate: --window_s (SPEC §5.4 stability); 0: none
   BatchOptions batch;
   // --formulation auto (the default): batch.formulation is chosen from the
   // data (batch/formulation_choice.h) once they are read.

@@ -42,6 +42,8 @@ struct ProblemRadar {
                                  // problem's when the file has none (0 here: the problem's)
   double scan_phase_s = 0.0;     // true time of this radar's scan 0, s
   std::optional<double> max_range_m;  // no plot whose measured range exceeds it (m); empty: no limit
+  // SPEC §5.3 `bias_change`: a step in the biases at a true time; empty: constant.
+  std::optional<BiasStep> bias_change;
 };
 
 // A reference target's independent position reports (SPEC §6): every

@@ -5,6 +5,7 @@
 #define RADREG_DATA_TRUTH_H_
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,10 @@ struct Truth {
   // "<radar>.time_offset_s" (every offset 0). truth_io writes the offsets
   // iff this is non-empty and requires every radar's when a file has any.
   std::vector<double> time_offsets_s;
+  // SPEC §5.3/§5.5 `bias_change`: per radar (parallel to radar_ids, or empty
+  // when no radar has one) the step in its biases; `biases` above are the
+  // values before it.
+  std::vector<std::optional<BiasStep>> bias_changes;
 
   // Radar r's clock offset (s): 0 when time_offsets_s is empty.
   double TimeOffset(int r) const {

@@ -143,7 +143,7 @@ const std::vector<std::string>& RadarKeys(bool problem) {
   static const std::vector<std::string> sensors = {"id", "noise", "prior", "fixed"};
   static const std::vector<std::string> problems = {"id",    "noise",    "prior",           "fixed",
                                                     "platform", "bias", "scan_interval_s", "scan_phase_s",
-                                                    "max_range_m"};
+                                                    "max_range_m", "bias_change"};
   return problem ? problems : sensors;
 }
 
@@ -340,6 +340,28 @@ ProblemRadar ParseProblemRadar(const JsonNode& r, double problem_scan_interval_s
   if (const auto v = r.Optional("scan_interval_s")) radar.scan_interval_s = v->Positive();
   if (const auto v = r.Optional("scan_phase_s")) radar.scan_phase_s = v->Number();
   if (const auto v = r.Optional("max_range_m")) radar.max_range_m = v->Positive();
+  if (const auto change = r.Optional("bias_change")) {
+    // SPEC §5.3: from true time at_s on, the named biases take new values.
+    change->RequireObject();
+    change->OnlyKeys({"at_s", "bias"});
+    BiasStep step;
+    step.at_s = (*change)["at_s"].Number();
+    step.after = radar.bias;
+    const JsonNode after = (*change)["bias"];
+    after.RequireObject();
+    if (after.value().empty()) after.FailGot("must name at least one bias");
+    for (auto it = after.value().begin(); it != after.value().end(); ++it) {
+      const JsonNode node = after.Member(it.key(), it.value());
+      const int b = BiasKey(it.key());
+      if (b < 0) UnknownBias(node, it.key());
+      if (b == kTimeOffsetKey) {
+        node.Fail("a step in the clock offset is not supported (only the seven biases of SPEC §2 may change)");
+      }
+      step.after[b] = BiasFromFile(b, BiasValue(node, b));
+      step.changed[b] = true;
+    }
+    radar.bias_change = step;
+  }
   return radar;
 }
 

@@ -74,6 +74,29 @@ void WriteTruth(const std::string& path, const Truth& truth) {
     }
   }
   j["biases"] = biases;
+  if (!truth.bias_changes.empty()) {
+    if (truth.bias_changes.size() != truth.radar_ids.size()) {
+      WriteError(path, "bias_change", std::to_string(truth.radar_ids.size()) + " radar ids but " +
+                                          std::to_string(truth.bias_changes.size()) + " bias changes");
+    }
+    // SPEC §5.3: { "<radar>": { "at_s": ..., "biases": { "<radar>.<bias>": ... } } }, the changed ones.
+    ordered_json changes = ordered_json::object();
+    for (size_t r = 0; r < truth.radar_ids.size(); ++r) {
+      const auto& step = truth.bias_changes[r];
+      if (!step) continue;
+      const std::string& id = truth.radar_ids[r];
+      ordered_json after = ordered_json::object();
+      for (int i = 0; i < kNumBiases; ++i) {
+        if (!step->changed[i]) continue;
+        const std::string name = BiasFullName(id, i);
+        after[name] = FiniteForWrite(i >= kAzimuth ? DegreesForFile(step->after[i]) : step->after[i], path,
+                                     "bias_change." + id + ".biases." + name);
+      }
+      changes[id] = {{"at_s", FiniteForWrite(step->at_s, path, "bias_change." + id + ".at_s")},
+                     {"biases", after}};
+    }
+    j["bias_change"] = changes;
+  }
   WriteFileAtomically(path, [&j](std::ostream& out) { out << j.dump(2) << "\n"; });
 }
 
@@ -142,6 +165,34 @@ Truth ReadTruth(const std::string& path) {
   // (ours does); a reader takes a missing one as 0.
   if (any_offset) {
     for (size_t r = 0; r < truth.radar_ids.size(); ++r) truth.time_offsets_s.push_back(offsets[r].value_or(0.0));
+  }
+  if (const auto changes = root.Optional("bias_change")) {
+    // SPEC §5.3: the step of each radar that has one; the others keep `biases`.
+    changes->RequireObject();
+    truth.bias_changes.assign(truth.radar_ids.size(), std::nullopt);
+    for (auto it = changes->value().begin(); it != changes->value().end(); ++it) {
+      const OrderedJsonNode change = changes->Member(it.key(), it.value());
+      const int r = truth.RadarIndex(it.key());
+      if (r < 0) change.Fail("radar " + Quoted(it.key()) + " has no biases in \"biases\"");
+      change.RequireObject();
+      change.OnlyKeys({"at_s", "biases"});
+      BiasStep step;
+      step.at_s = change["at_s"].Number();
+      step.after = truth.biases[r];
+      const OrderedJsonNode after = change["biases"];
+      after.RequireObject();
+      for (auto b = after.value().begin(); b != after.value().end(); ++b) {
+        const OrderedJsonNode node = after.Member(b.key(), b.value());
+        int i = -1;
+        for (int k = 0; k < kNumBiases; ++k)
+          if (b.key() == BiasFullName(it.key(), k)) i = k;
+        if (i < 0) node.Fail("not a bias of " + it.key() + " (\"" + it.key() + ".<bias>\", SPEC §2)");
+        const double value = node.Number();
+        step.after[i] = i >= kAzimuth ? DegToRad(value) : value;
+        step.changed[i] = true;
+      }
+      truth.bias_changes[r] = step;
+    }
   }
   return truth;
 }

@@ -60,6 +60,18 @@ inline std::string BiasFullName(const std::string& radar, int index) {
   return radar + "." + kBiasNames[index];
 }
 
+// A step in a radar's biases (SPEC §5.3 `bias_change`): from true time
+// at_s on, the biases flagged in `changed` take the values of `after` (the
+// others keep theirs; `after` holds the whole vector after the step).
+struct BiasStep {
+  double at_s = 0.0;
+  BiasVector after{};
+  std::array<bool, kNumBiases> changed{};
+
+  // The biases in force at true time t, given those before the step.
+  const BiasVector& At(double t, const BiasVector& before) const { return t >= at_s ? after : before; }
+};
+
 }  // namespace radreg
 
 #endif  // RADREG_MODEL_BIAS_H_

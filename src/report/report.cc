@@ -1,10 +1,12 @@
 #include "report/report.h"
 
 #include <cmath>
+#include <map>
 #include <cstdio>
 #include <sstream>
 
 #include "io/atomic_file.h"
+#include "report/quantities.h"
 #include "model/angles.h"
 #include "residuals/plot_models.h"
 
@@ -193,6 +195,35 @@ json ReportToJson(const CalibrationResult& r, const ReportContext& c) {
       der[d.name] = e;
     }
     j["derived"] = der;
+    if (c.limits) {
+      json lim = json::object();
+      for (const LimitVerdict& v : LimitVerdicts(*c.limits, ReportedQuantities(r))) {
+        json e = {{"limit", v.limit}, {"verdict", v.verdict}, {"value", v.value}};
+        if (v.low) e["interval_95"] = {*v.low, *v.high};
+        lim[v.name] = e;
+      }
+      j["limits"] = lim;
+    }
+  }
+  if (c.stability) {
+    const Stability& st = *c.stability;
+    json windows = json::array();
+    for (const StabilityWindow& w : st.windows) {
+      json e = {{"start_s", w.start_s}, {"end_s", w.end_s}, {"plots", w.plots}, {"plots_used", w.plots_used},
+                {"solved", w.solved}};
+      if (!w.note.empty()) e["note"] = w.note;
+      json est = json::object();
+      for (const ReportedQuantity& q : w.quantities) {
+        est[q.name] = {{"value", q.value}, {"std", Number(q.std)}, {"determined_by", q.determined_by}};
+      }
+      e["estimates"] = est;
+      windows.push_back(e);
+    }
+    json tests = json::object();
+    for (const StabilityTest& t : st.tests) {
+      tests[t.name] = {{"chi2", t.chi2}, {"dof", t.dof}, {"p_value", t.p_value}, {"mean", t.mean}};
+    }
+    j["stability"] = {{"window_s", st.window_s}, {"windows", windows}, {"tests", tests}};
   }
 
   if (r.trajectory) {
@@ -307,7 +338,15 @@ std::string FormatReportTable(const CalibrationResult& r, const ReportContext& c
   const bool truth = c.truth.has_value();
   char line[256];
   std::snprintf(line, sizeof line, "%-26s %14s %12s %-10s", "parameter", "estimate", "± std", "known by");
-  o << line << (truth ? "        truth  error/σ" : "") << "\n";
+  o << line << (truth ? "        truth  error/σ" : "") << (c.limits ? "  limit: verdict" : "") << "\n";
+  std::map<std::string, LimitVerdict> verdicts;
+  if (c.limits && r.solved)
+    for (LimitVerdict& v : LimitVerdicts(*c.limits, ReportedQuantities(r))) verdicts[v.name] = v;
+  const auto verdict = [&](const std::string& name) -> std::string {
+    const auto it = verdicts.find(name);
+    if (it == verdicts.end()) return "";
+    return Fmt("  limit %g: ", it->second.limit) + it->second.verdict;
+  };
   for (size_t k = 0; k < r.radar_ids.size(); ++k) {
     for (int b = 0; b < kNumBiases; ++b) {
       const int i = r.space.Find(k, b);
@@ -324,7 +363,7 @@ std::string FormatReportTable(const CalibrationResult& r, const ReportContext& c
       }
       if (r.model_error && r.model_error->shift_computed && i >= 0 && r.model_error->shift_determined[i])
         o << Fmt("  model shift %+.2fσ", r.model_error->shift_sigma[i]);
-      o << "\n";
+      o << verdict(BiasFullName(r.radar_ids[k], b)) << "\n";
     }
     const int i = r.space.Find(k, kTimeOffset);
     const double dt = k < r.time_offsets_s.size() ? r.time_offsets_s[k] : 0.0;
@@ -340,7 +379,7 @@ std::string FormatReportTable(const CalibrationResult& r, const ReportContext& c
         o << line;
         if (s && *s > 0) o << Fmt(" %+8.2f", (dt - *t) / *s);
       }
-      o << "\n";
+      o << verdict(r.radar_ids[k] + "." + kTimeOffsetFileName) << "\n";
     }
   }
   for (const Derived& d : DerivedQuantities(r)) {
@@ -351,7 +390,7 @@ std::string FormatReportTable(const CalibrationResult& r, const ReportContext& c
                   s ? (gross ? Fmt("%.3f", *s) : Fmt("%.5f", *s)).c_str() : "undetermined");
     o << line;
     if (gross) o << Fmt("  at r̄ = %.0f m", *d.at_range_m);
-    o << "\n";
+    o << verdict(d.name) << "\n";
   }
   if (r.fit.checked) {
     o << Fmt("goodness of fit: 2·cost/dof = %.4g", r.fit.normalised) << " over " << r.fit.dof
@@ -359,6 +398,19 @@ std::string FormatReportTable(const CalibrationResult& r, const ReportContext& c
       << (r.fit.fits ? "" : ": DOES NOT FIT, the std are not to be trusted (warning below)") << "\n";
   } else if (r.solved) {
     o << "goodness of fit: not checked (" << r.fit.not_checked_because << ")\n";
+  }
+  if (c.stability) {
+    const Stability& st = *c.stability;
+    int solved = 0;
+    for (const StabilityWindow& w : st.windows) solved += w.solved;
+    o << "stability: " << st.windows.size() << " windows of " << Fmt("%g", st.window_s) << " s, " << solved
+      << " solved; constant-bias test per quantity (χ² of the window estimates about their weighted mean):\n";
+    for (const StabilityTest& t : st.tests) {
+      std::snprintf(line, sizeof line, "  %-28s χ² = %8.3f over %d dof, p = %.3g", t.name.c_str(), t.chi2, t.dof,
+                    t.p_value);
+      o << line << (t.p_value < kStabilityRejectP ? "  NOT CONSTANT" : "") << "\n";
+    }
+    if (st.tests.empty()) o << "  nothing the data determine in two or more windows\n";
   }
   if (r.model_error) {
     const ModelError& e = *r.model_error;

@@ -14,6 +14,8 @@
 #include "batch/validation.h"
 #include "data/plot.h"
 #include "data/truth.h"
+#include "report/limits.h"
+#include "report/stability.h"
 
 namespace radreg {
 
@@ -25,6 +27,10 @@ struct ReportContext {
   // Why the result's formulation (SPEC §5.4 formulation_reason;
   // batch/formulation_choice.h); empty: "given by the caller".
   std::string formulation_reason;
+  // SPEC §5.4's optional parts: --window_s (report/stability.h) and
+  // --limits (report/limits.h).
+  std::optional<Stability> stability;
+  std::optional<LimitsFile> limits;
 };
 
 // The whole report; `observe` results (solved = false) carry no estimates.

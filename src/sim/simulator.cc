@@ -108,6 +108,9 @@ void Validate(const Problem& problem, int run) {
     if (!std::isfinite(r.scan_phase_s)) {
       fail(at + ".scan_phase_s", "must be finite, got " + FormatDouble(r.scan_phase_s));
     }
+    if (r.bias_change && !std::isfinite(r.bias_change->at_s)) {
+      fail(at + ".bias_change.at_s", "must be finite, got " + FormatDouble(r.bias_change->at_s));
+    }
     if (r.max_range_m && !(*r.max_range_m > 0.0)) {
       fail(at + ".max_range_m", "must be > 0, got " + FormatDouble(*r.max_range_m));
     }
@@ -223,6 +226,12 @@ SimulatedRun Simulate(const Problem& problem, int run, const SimulationOptions& 
     out.truth.biases.push_back(r.bias);
     if (section6) out.truth.time_offsets_s.push_back(r.time_offset_s);
   }
+  for (const ProblemRadar& r : problem.radars) {
+    if (!r.bias_change) continue;
+    out.truth.bias_changes.clear();
+    for (const ProblemRadar& q : problem.radars) out.truth.bias_changes.push_back(q.bias_change);
+    break;
+  }
   for (const ProblemTarget& t : problem.targets) out.plots.target_ids.push_back(t.id);
   out.dropped_beyond_max_range.assign(num_radars, 0);
 
@@ -253,7 +262,8 @@ SimulatedRun Simulate(const Problem& problem, int run, const SimulationOptions& 
       for (size_t j = 0; j < num_targets; ++j) {
         const Eigen::Vector3d target_ecef = target_ecef_at(j, t);
         const Vec3<double> x_enu = EnuFromEcef(radar_ecef, ecef_from_enu, Vec3<double>(target_ecef));
-        Polar<double> m = MeasureFromEnu(x_enu, radar.bias.data(), attitude);
+        const BiasVector& bias = radar.bias_change ? radar.bias_change->At(t, radar.bias) : radar.bias;
+        Polar<double> m = MeasureFromEnu(x_enu, bias.data(), attitude);
         if (options.measurement_noise) {
           GaussianGenerator& g = measurement_noise[i];
           m.range += radar.sensor.sigma_range_m * g.Gaussian();

@@ -355,3 +355,46 @@ TEST(TruthIo, TruthTargetsWriteRefusesBadRowsAndLeavesNothing) {
 
 }  // namespace
 }  // namespace radreg
+
+namespace radreg {
+namespace {
+
+// SPEC §5.3/§5.5 bias_change: written for the radars that have one (only
+// the changed biases, file units), read back exactly; a name of another
+// radar or an unknown key is an error naming the key.
+TEST(TruthIo, BiasChangeWriteThenReadIsExact) {
+  TempDir dir;
+  Truth t = ExampleTruth();
+  BiasStep step;
+  step.at_s = 500.25;
+  step.after = t.biases[1];
+  step.after[kAzimuth] = DegToRad(3.125);
+  step.after[kRange] = -40.0;
+  step.changed[kAzimuth] = step.changed[kRange] = true;
+  t.bias_changes = {std::nullopt, step};
+  const std::string path = dir.File("truth.json");
+  WriteTruth(path, t);
+  const json j = json::parse(ReadAll(path));
+  ASSERT_TRUE(j.contains("bias_change"));
+  EXPECT_FALSE(j["bias_change"].contains("Ship2"));
+  EXPECT_EQ(j["bias_change"]["Ship1"]["biases"].size(), 2u);
+  EXPECT_DOUBLE_EQ(j["bias_change"]["Ship1"]["biases"]["Ship1.azimuth_deg"].get<double>(), 3.125);
+  const Truth back = ReadTruth(path);
+  ASSERT_EQ(back.bias_changes.size(), 2u);
+  EXPECT_FALSE(back.bias_changes[0]);
+  ASSERT_TRUE(back.bias_changes[1]);
+  EXPECT_EQ(back.bias_changes[1]->at_s, 500.25);
+  EXPECT_EQ(back.bias_changes[1]->after, step.after);
+  EXPECT_EQ(back.bias_changes[1]->changed, step.changed);
+
+  json bad = TruthJson();
+  bad["bias_change"] = {{"R1", {{"at_s", 1}, {"biases", {{"R2.range_m", 1}}}}}};
+  const std::string b = WriteText(dir, "b.json", bad.dump());
+  EXPECT_TRUE(ThrowsInputError([&] { ReadTruth(b); }, {"bias_change.R1.biases.R2.range_m: not a bias of R1"}));
+  bad["bias_change"] = {{"R1", {{"at", 1}, {"biases", json::object()}}}};
+  const std::string c = WriteText(dir, "c.json", bad.dump());
+  EXPECT_TRUE(ThrowsInputError([&] { ReadTruth(c); }, {"bias_change.R1.at: unknown key"}));
+}
+
+}  // namespace
+}  // namespace radreg
