@@ -1,5 +1,10 @@
 #include "io/csv_util.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -8,13 +13,7 @@
 #include <filesystem>
 #include <limits>
 #include <system_error>
-
-// fast-cpp-csv-parser copies file names with strncpy into fixed buffers;
-// GCC's -Wstringop-truncation flags that inside the library header.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wstringop-truncation"
-#include <libfccp/csv.h>
-#pragma GCC diagnostic pop
+#include <thread>
 
 #include "io/atomic_file.h"
 #include "io/input_error.h"
@@ -114,25 +113,166 @@ double DegreesForFile(double radians) {
   return best;
 }
 
+// ---- CsvLines, CsvRow ----------------------------------------------------------
+
+namespace {
+
+constexpr const char kLineTooLong[] =
+    "a line longer than 16 MiB: not a CSV file, or one without line ends (endless?)";
+
+}  // namespace
+
+bool CsvLines::NextRecord(std::string_view* line) {
+  while (p_ != end_) {
+    const size_t available = static_cast<size_t>(end_ - p_);
+    // A '\n' among the first kMaxCsvLineBytes bytes, or the line is too long.
+    const char* nl = static_cast<const char*>(std::memchr(p_, '\n', std::min(available, kMaxCsvLineBytes)));
+    ++line_;
+    const char* const begin = p_;
+    size_t length;
+    if (nl != nullptr) {
+      length = static_cast<size_t>(nl - p_);
+      p_ = nl + 1;
+    } else {
+      if (available >= kMaxCsvLineBytes) throw CsvLineError{line_, "", kLineTooLong};
+      length = available;  // the last line, without a line end
+      p_ = end_;
+    }
+    if (length > 0 && begin[length - 1] == '\r') --length;  // CRLF
+    // A NUL byte ends the line's text (what a C-string line reader gives).
+    if (const void* nul = std::memchr(begin, '\0', length)) length = static_cast<size_t>(static_cast<const char*>(nul) - begin);
+    // A CR left inside a line is a CR-only line end (classic Mac OS), which
+    // would run every line into one.
+    if (std::memchr(begin, '\r', length) != nullptr) {
+      throw CsvLineError{line_, "",
+                         "a carriage return inside a line: CR-only line endings are not supported (convert the "
+                         "file to LF or CRLF line ends)"};
+    }
+    size_t first = 0;
+    while (first < length && (begin[first] == ' ' || begin[first] == '\t')) ++first;
+    if (first == length || begin[first] == '#') continue;  // blank or a comment
+    *line = std::string_view(begin, length);
+    return true;
+  }
+  return false;
+}
+
+void CsvRow::Split(std::string_view text, long line) {
+  line_ = line;
+  fields_.clear();
+  const char* p = text.data();
+  const char* const end = text.data() + text.size();
+  for (;;) {
+    const char* comma = static_cast<const char*>(std::memchr(p, ',', static_cast<size_t>(end - p)));
+    const char* field_end = comma == nullptr ? end : comma;
+    fields_.push_back(Trim(std::string_view(p, static_cast<size_t>(field_end - p))));
+    if (comma == nullptr) break;
+    p = comma + 1;
+  }
+  const size_t columns = columns_->size();
+  if (fields_.size() < columns) {
+    Fail(static_cast<int>(fields_.size()), "too few fields (" + std::to_string(fields_.size()) +
+                                               ", the header has " + std::to_string(columns) +
+                                               "): this column and those after it are missing");
+  }
+  if (fields_.size() > columns) {
+    throw CsvLineError{line_, "",
+                       "too many fields (" + std::to_string(fields_.size()) + ", the header has " +
+                           std::to_string(columns) + ")"};
+  }
+}
+
+double CsvRow::Number(int column) const {
+  const std::string_view text = Field(column);
+  double x = 0.0;
+  const NumberStatus status = ParseNumber(text, &x);
+  if (status != NumberStatus::kOk) Fail(column, NumberStatusText(status) + " " + Quoted(text));
+  return x;
+}
+
+std::string_view CsvRow::Identifier(int column) const {
+  const std::string_view text = Field(column);
+  if (!IsIdentifier(text)) Fail(column, "not an identifier ([A-Za-z0-9_.-]+) " + Quoted(text));
+  return text;
+}
+
+std::string_view CsvRow::TargetId(int column) const {
+  const std::string_view text = Field(column);
+  if (!IsTargetId(text)) Fail(column, "not an identifier ([A-Za-z0-9_.:-]+) " + Quoted(text));
+  return text;
+}
+
+std::string CsvRow::ColumnName(int column) const {
+  const std::string name = column >= 0 && static_cast<size_t>(column) < columns_->size()
+                               ? (*columns_)[static_cast<size_t>(column)]
+                               : std::string();
+  return name.empty() ? "column " + std::to_string(column + 1) : name;
+}
+
+void CsvRow::Fail(int column, const std::string& what) const { Fail(ColumnName(column), what); }
+
+void CsvRow::Fail(const std::string& column_name, const std::string& what) const {
+  throw CsvLineError{line_, column_name, what};
+}
+
 // ---- CsvReader ---------------------------------------------------------------
 
-CsvReader::CsvReader(const std::string& path) : path_(path) {
+namespace {
+
+// The block a CsvReader reads: four times the longest line, so that a
+// block always holds a whole line (or shows that the line is too long).
+constexpr size_t kBlockBytes = 4 * kMaxCsvLineBytes;
+// The smallest buffer (a small regular file gets one its size).
+constexpr size_t kMinBufferBytes = size_t{1} << 16;
+
+// A read of at least this many bytes is split between two threads.
+constexpr size_t kParallelReadBytes = size_t{1} << 23;
+
+// Reads up to `size` bytes at `offset` (pread; -1: read at the current
+// position) until `size` or the end of the file; sets *error to errno on
+// failure.
+size_t ReadAt(int fd, char* data, size_t size, off_t offset, int* error) {
+  size_t done = 0;
+  while (done < size) {
+    const ssize_t n = offset < 0 ? ::read(fd, data + done, size - done)
+                                 : ::pread(fd, data + done, size - done, offset + static_cast<off_t>(done));
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      *error = errno;
+      break;
+    }
+    if (n == 0) break;
+    done += static_cast<size_t>(n);
+  }
+  return done;
+}
+
+}  // namespace
+
+CsvReader::CsvReader(const std::string& path, size_t block_bytes) : path_(path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     throw InputError(InputErrorMessage(path, 0, "", "cannot open: is a directory, not a CSV file"));
   }
-  FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) {
+  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) {
     const int error = errno;
     throw InputError(InputErrorMessage(path, 0, "", std::string("cannot open: ") + std::strerror(error)));
   }
-  try {
-    reader_ = std::make_unique<io::LineReader>(path, file);  // owns `file` from here on
-  } catch (const std::exception& e) {
-    throw InputError(InputErrorMessage(path, 0, "", std::string("cannot read: ") + e.what()));
+  // A regular file gets a buffer of its size (when smaller than a block);
+  // anything else (a pipe, a device) a whole block.
+  capacity_ = kBlockBytes;
+  struct stat st {};
+  if (::fstat(fd_, &st) == 0 && S_ISREG(st.st_mode)) {
+    seekable_ = true;
+    if (static_cast<size_t>(st.st_size) < kBlockBytes) {
+      capacity_ = std::max(kMinBufferBytes, static_cast<size_t>(st.st_size) + 1);
+    }
   }
+  if (block_bytes > 0) capacity_ = std::min(std::max(block_bytes, size_t{16}), kBlockBytes);
+  buffer_.reset(new char[capacity_]);  // not zeroed: pages are touched only as they are read into
   std::string_view text;
-  if (!ReadLine(&text)) {
+  if (!ReadRecord(&text)) {
     throw InputError(InputErrorMessage(path, 0, "", "empty file: no header line (and no plots or rows)"));
   }
   header_line_ = line_;
@@ -151,39 +291,111 @@ CsvReader::CsvReader(const std::string& path) : path_(path) {
   }
 }
 
-CsvReader::~CsvReader() = default;
+CsvReader::~CsvReader() {
+  if (fd_ >= 0) ::close(fd_);
+}
 
-bool CsvReader::ReadLine(std::string_view* text) {
-  for (;;) {
-    char* raw = nullptr;
-    try {
-      raw = reader_->next_line();
-    } catch (const io::error::line_length_limit_exceeded&) {
-      // fast-cpp-csv-parser holds a line in a 16 MiB block: memory stays
-      // bounded on an endless file (/dev/zero) or one without line ends.
-      throw InputError(InputErrorMessage(path_, static_cast<long>(reader_->get_file_line()), "",
-                                         "a line longer than 16 MiB: not a CSV file, or one without line ends "
-                                         "(endless?)"));
-    } catch (const io::error::base& e) {
-      throw InputError(InputErrorMessage(path_, static_cast<long>(reader_->get_file_line()), "",
-                                         std::string("cannot read: ") + e.what()));
-    }
-    if (raw == nullptr) return false;
-    line_ = static_cast<long>(reader_->get_file_line());
-    const std::string_view line(raw);
-    // LineReader splits at LF and drops a CR before it: a CR left inside a
-    // line is a CR-only line end (classic Mac OS), which would run every
-    // line into one.
-    if (line.find('\r') != std::string_view::npos) {
-      throw InputError(InputErrorMessage(path_, line_, "",
-                                         "a carriage return inside a line: CR-only line endings are not "
-                                         "supported (convert the file to LF or CRLF line ends)"));
-    }
-    const std::string_view trimmed = Trim(line);
-    if (trimmed.empty() || trimmed.front() == '#') continue;
-    *text = line;
-    return true;
+bool CsvReader::Fill() {
+  char* const buffer = buffer_.get();
+  if (begin_ > 0) {
+    std::memmove(buffer, buffer + begin_, end_ - begin_);
+    end_ -= begin_;
+    begin_ = 0;
   }
+  for (;;) {
+    while (!eof_ && end_ < capacity_) {
+      const size_t room = capacity_ - end_;
+      int error = 0;
+      size_t n;
+      if (seekable_ && room >= kParallelReadBytes) {
+        // Two threads copy the two halves of the room from the page cache.
+        const size_t half = room / 2;
+        size_t n2 = 0;
+        int error2 = 0;
+        std::thread second([&] { n2 = ReadAt(fd_, buffer + end_ + half, room - half, offset_ + half, &error2); });
+        n = ReadAt(fd_, buffer + end_, half, offset_, &error);
+        second.join();
+        if (error == 0) error = error2;
+        if (n == half) n += n2;  // else the file ended (or shrank) in the first half
+      } else {
+        n = ReadAt(fd_, buffer + end_, room, seekable_ ? offset_ : -1, &error);
+      }
+      if (error != 0) {
+        throw InputError(InputErrorMessage(path_, 0, "", std::string("cannot read: ") + std::strerror(error)));
+      }
+      if (n == 0) eof_ = true;
+      end_ += n;
+      offset_ += static_cast<off_t>(n);
+    }
+    if (!started_) {  // a UTF-8 byte order mark is skipped
+      started_ = true;
+      if (end_ >= 3 && buffer[0] == '\xEF' && buffer[1] == '\xBB' && buffer[2] == '\xBF') begin_ = 3;
+    }
+    if (begin_ == end_) return false;
+    if (eof_) {
+      complete_ = end_;  // the last line may lack its line end
+      return true;
+    }
+    if (const void* nl = ::memrchr(buffer + begin_, '\n', end_ - begin_)) {
+      complete_ = static_cast<size_t>(static_cast<const char*>(nl) - buffer) + 1;
+      return true;
+    }
+    // A full buffer without a line end.
+    if (end_ - begin_ >= kMaxCsvLineBytes) {
+      throw InputError(InputErrorMessage(path_, lines_before_ + 1, "", kLineTooLong));
+    }
+    // Only a buffer smaller than a block (a regular file that grew): grow it.
+    std::unique_ptr<char[]> bigger(new char[kBlockBytes]);
+    std::memcpy(bigger.get(), buffer + begin_, end_ - begin_);
+    end_ -= begin_;
+    begin_ = 0;
+    buffer_ = std::move(bigger);
+    capacity_ = kBlockBytes;
+    return Fill();
+  }
+}
+
+bool CsvReader::ReadRecord(std::string_view* text) {
+  for (;;) {
+    if (lines_ != nullptr) {
+      try {
+        if (lines_->NextRecord(text)) {
+          line_ = lines_->line();
+          return true;
+        }
+      } catch (const CsvLineError& e) {
+        throw Error(e);
+      }
+      lines_before_ = lines_->line();
+      line_ = lines_before_;
+      lines_.reset();
+      begin_ = complete_;
+    }
+    if (!Fill()) return false;
+    lines_ = std::make_unique<CsvLines>(std::string_view(buffer_.get() + begin_, complete_ - begin_), lines_before_);
+  }
+}
+
+void CsvReader::ParseRest(const std::function<long(std::string_view, long)>& parse) {
+  for (;;) {
+    size_t from;
+    if (lines_ != nullptr) {  // the rest of the block the header was in
+      from = static_cast<size_t>(lines_->position() - buffer_.get());
+      lines_before_ = lines_->line();
+      lines_.reset();
+    } else {
+      if (!Fill()) return;
+      from = begin_;
+    }
+    if (from < complete_) {
+      lines_before_ += parse(std::string_view(buffer_.get() + from, complete_ - from), lines_before_);
+    }
+    begin_ = complete_;
+  }
+}
+
+InputError CsvReader::Error(const CsvLineError& e) const {
+  return InputError(InputErrorMessage(path_, e.line, e.column, e.what));
 }
 
 int CsvReader::Column(const std::string& name) const {
@@ -201,60 +413,40 @@ int CsvReader::RequireColumn(const std::string& name) const {
 
 bool CsvReader::NextRow() {
   std::string_view text;
-  if (!ReadLine(&text)) return false;
-  fields_.clear();
-  size_t start = 0;
-  for (;;) {
-    const size_t comma = text.find(',', start);
-    fields_.push_back(
-        Trim(text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  if (fields_.size() < columns_.size()) {
-    Fail(static_cast<int>(fields_.size()), "too few fields (" + std::to_string(fields_.size()) +
-                                               ", the header has " + std::to_string(columns_.size()) +
-                                               "): this column and those after it are missing");
-  }
-  if (fields_.size() > columns_.size()) {
-    throw InputError(InputErrorMessage(path_, line_, "",
-                                       "too many fields (" + std::to_string(fields_.size()) +
-                                           ", the header has " + std::to_string(columns_.size()) + ")"));
+  if (!ReadRecord(&text)) return false;
+  try {
+    row_.Split(text, line_);
+  } catch (const CsvLineError& e) {
+    throw Error(e);
   }
   return true;
 }
 
-std::string_view CsvReader::Field(int column) const {
-  if (column < 0) return {};
-  return fields_.at(static_cast<size_t>(column));
-}
-
 double CsvReader::Number(int column) const {
-  const std::string_view text = Field(column);
-  double x = 0.0;
-  const NumberStatus status = ParseNumber(text, &x);
-  if (status != NumberStatus::kOk) Fail(column, NumberStatusText(status) + " " + Quoted(text));
-  return x;
+  try {
+    return row_.Number(column);
+  } catch (const CsvLineError& e) {
+    throw Error(e);
+  }
 }
 
 std::string CsvReader::Identifier(int column) const {
-  const std::string_view text = Field(column);
-  if (!IsIdentifier(text)) Fail(column, "not an identifier ([A-Za-z0-9_.-]+) " + Quoted(text));
-  return std::string(text);
+  try {
+    return std::string(row_.Identifier(column));
+  } catch (const CsvLineError& e) {
+    throw Error(e);
+  }
 }
 
 std::string CsvReader::TargetId(int column) const {
-  const std::string_view text = Field(column);
-  if (!IsTargetId(text)) Fail(column, "not an identifier ([A-Za-z0-9_.:-]+) " + Quoted(text));
-  return std::string(text);
+  try {
+    return std::string(row_.TargetId(column));
+  } catch (const CsvLineError& e) {
+    throw Error(e);
+  }
 }
 
-void CsvReader::Fail(int column, const std::string& what) const {
-  const std::string name = column >= 0 && static_cast<size_t>(column) < columns_.size()
-                               ? columns_[static_cast<size_t>(column)]
-                               : std::string();
-  Fail(name.empty() ? "column " + std::to_string(column + 1) : name, what);
-}
+void CsvReader::Fail(int column, const std::string& what) const { Fail(row_.ColumnName(column), what); }
 
 void CsvReader::Fail(const std::string& column_name, const std::string& what) const {
   throw InputError(InputErrorMessage(path_, line_, column_name, what));

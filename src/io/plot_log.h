@@ -12,6 +12,7 @@
 #ifndef RADREG_IO_PLOT_LOG_H_
 #define RADREG_IO_PLOT_LOG_H_
 
+#include <cstddef>
 #include <string>
 
 #include "data/plot.h"
@@ -25,7 +26,18 @@ namespace radreg {
 // measurement but a bad record, and one such plot moves every estimate.
 inline constexpr double kMinPlotRangeM = 1.0;
 
-PlotLog ReadPlotLog(const std::string& path);
+// How ReadPlotLog goes about it; the result does not depend on it.
+struct PlotLogReading {
+  int threads = 0;            // threads that parse (0: the machine's cores, at most 8)
+  size_t block_bytes = 0;     // bytes read at a time (0: 64 MiB; tests use small blocks)
+  size_t min_part_bytes = 0;  // a block is split into parts of at least this (0: 1 MiB)
+};
+
+// Reads the file in blocks, each split at line ends into one part per
+// thread, parsed in parallel and merged in file order: the plots, ids
+// (numbered by first appearance), line numbers and the error reported
+// (the first bad line's) are those of a sequential reading.
+PlotLog ReadPlotLog(const std::string& path, const PlotLogReading& how = PlotLogReading());
 
 // Writes all columns (heading/pitch/roll only if some plot is unstabilised,
 // empty for stabilised plots), azimuth wrapped to [0, 360), numbers in

@@ -1,9 +1,8 @@
 // What radreg's libFuzzer targets share (tools/fuzz/*_fuzzer.cc, built by
 // -DRADREG_BUILD_FUZZERS=ON with clang, run by tools/fuzz.sh).
 //
-// The readers take a path (io/csv_util's CsvReader reads with
-// fast-cpp-csv-parser's io::LineReader, the JSON readers through
-// ReadTextFile), so each input is written to one temporary file per
+// The readers take a path (io/csv_util's CsvReader reads it in blocks,
+// the JSON readers through ReadTextFile), so each input is written to one temporary file per
 // process and read from there.
 //
 // The contract being fuzzed (STYLE "Errors"): a reader either returns or
