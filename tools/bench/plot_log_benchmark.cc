@@ -1,0 +1,86 @@
+// Reading a plot log (SPEC §5.1, io/plot_log.h): 2·10^6 plots (~240 MB, the
+// 10^6-pair sortie of bench_support.h: 2 radars x 100 targets x 10,000
+// scans), with 1 and 2 parsing threads. The file (and its sensors.json, for
+// timing `radreg calibrate` on it) is generated once into
+// /tmp/radreg_plot_log_benchmark/ and kept.
+//   cmake -B build -DRADREG_BUILD_BENCHMARKS=ON && cmake --build build --target plot_log_benchmark
+//   build/plot_log_benchmark
+// BM_ReadPlotLog reads from the page cache (warm: the first, untimed
+// warm-up read fills it); BM_ReadPlotLogCold drops the file from the page
+// cache (posix_fadvise DONTNEED) before each read, so it reads the disk.
+// MB/s is bytes of the file over wall time (UseRealTime); the CPU column is
+// the whole process (MeasureProcessCPUTime), i.e. both threads.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "io/plot_log.h"
+#include "io/sensors_io.h"
+#include "sim/simulator.h"
+#include "bench_support.h"
+
+namespace radreg {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string& PlotFile() {
+  static const std::string path = [] {
+    const fs::path dir = fs::temp_directory_path() / "radreg_plot_log_benchmark";
+    const fs::path plots = dir / "plots.csv", sensors = dir / "sensors.json";
+    if (!fs::exists(plots) || !fs::exists(sensors)) {
+      fs::create_directories(dir);
+      const SimulatedRun run = Simulate(bench::BenchProblem(10000), 0, SimulationOptions{});
+      WriteSensors(sensors.string(), run.sensors);
+      WritePlotLog(plots.string(), run.plots);
+    }
+    return plots.string();
+  }();
+  return path;
+}
+
+void DropFromPageCache(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) return;
+  ::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
+  ::close(fd);
+}
+
+void Read(benchmark::State& state, bool cold) {
+  const std::string& path = PlotFile();
+  PlotLogReading how;
+  how.threads = static_cast<int>(state.range(0));
+  const auto bytes = static_cast<int64_t>(fs::file_size(path));
+  size_t plots = 0;
+  if (!cold) plots = ReadPlotLog(path, how).plots.size();  // warm the page cache
+  for (auto _ : state) {
+    if (cold) {
+      state.PauseTiming();
+      DropFromPageCache(path);
+      state.ResumeTiming();
+    }
+    const PlotLog log = ReadPlotLog(path, how);
+    plots = log.plots.size();
+    benchmark::DoNotOptimize(log.plots.data());
+  }
+  state.SetBytesProcessed(state.iterations() * bytes);
+  state.counters["plots"] = static_cast<double>(plots);
+  state.counters["file_MB"] = bytes / 1e6;
+}
+
+void BM_ReadPlotLog(benchmark::State& state) { Read(state, false); }
+void BM_ReadPlotLogCold(benchmark::State& state) { Read(state, true); }
+
+BENCHMARK(BM_ReadPlotLog)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)
+    ->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_ReadPlotLogCold)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)
+    ->UseRealTime()->MeasureProcessCPUTime()->Iterations(2);
+
+}  // namespace
+}  // namespace radreg
+
+int main(int argc, char** argv) { return radreg::bench::BenchmarkMain(argc, argv); }
