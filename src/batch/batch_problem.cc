@@ -1,5 +1,6 @@
 #include "batch/batch_problem.h"
 
+#include <atomic>
 #include <cmath>
 
 #include <glog/logging.h>
@@ -430,6 +431,11 @@ void BatchProblem::SetBiases(const std::vector<BiasVector>& biases) {
   Relinearise();
 }
 
+int BatchProblem::zenith_undecidable_groups() const {
+  if (pairwise_normal_ != nullptr) return pairwise_normal_->zenith_undecidable();
+  return zenith_undecidable_;
+}
+
 void BatchProblem::Relinearise() {
   if (!FusedPairwise()) return;
   if (pairwise_normal_ != nullptr) {
@@ -439,6 +445,7 @@ void BatchProblem::Relinearise() {
     return;
   }
   if (attitude_cache_) attitude_cache_->Update();
+  std::atomic<int> undecidable{0};
   auto one = [&](size_t i) {
     const std::vector<int>& plots = data_blocks_[i].plots;
     std::vector<const PlotGeometry*> members;
@@ -457,11 +464,13 @@ void BatchProblem::Relinearise() {
             : WithAnalyticModel(options_.model, [&](auto model) {
                 return LineariseGroupFused<decltype(model)>(members, bias, cached);
               });
+    if (lin.zenith_undecidable) ++undecidable;  // zero rows: left out
     linearised_[i]->Set(std::move(lin), bias);
   };
   if (options_.reference_autodiff) {
     // The reference: serially, as radreg before the fast path.
     for (size_t i = 0; i < data_blocks_.size(); ++i) one(i);
+    zenith_undecidable_ = undecidable;
     return;
   }
   constexpr long kChunk = 1024;
@@ -469,6 +478,7 @@ void BatchProblem::Relinearise() {
     const size_t end = std::min(data_blocks_.size(), static_cast<size_t>(c + 1) * kChunk);
     for (size_t i = static_cast<size_t>(c) * kChunk; i < end; ++i) one(i);
   });
+  zenith_undecidable_ = undecidable;
 }
 
 ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Options& o) {

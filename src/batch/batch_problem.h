@@ -214,6 +214,11 @@ class BatchProblem {
 
   int plots_used() const { return plots_used_; }
   int plots_excluded_abcm() const { return plots_excluded_abcm_; }
+  // Pairwise: the groups (pairs included) left out at the last
+  // linearisation or evaluation because the zenith branch of a plot could
+  // not be decided (batch/zenith_branch.h). 0 for the other formulations
+  // (the ML residual compares directions: nothing to decide).
+  int zenith_undecidable_groups() const;
   int single_radar_groups() const { return single_radar_groups_; }
   // Fused pairwise geometry: the outer iterations of the last Solve().
   int pairwise_outer_iterations() const { return pairwise_outer_iterations_; }
@@ -269,6 +274,7 @@ class BatchProblem {
   PolishSummary polish_;
   int plots_used_ = 0;
   int plots_excluded_abcm_ = 0;
+  int zenith_undecidable_ = 0;  // fused per-block paths (Relinearise)
   int single_radar_groups_ = 0;
   int multi_radar_groups_ = 0;
   int pairwise_outer_iterations_ = 0;

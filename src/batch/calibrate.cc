@@ -217,6 +217,13 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
     res.termination = "nothing to solve";
   }
   res.biases = bp.biases();
+  res.zenith_undecidable_groups = bp.zenith_undecidable_groups();
+  if (res.zenith_undecidable_groups > 0) {
+    res.warnings.push_back(std::to_string(res.zenith_undecidable_groups) +
+                           " groups left out: a plot within its elevation bias of the zenith can be the target "
+                           "or its mirror image across the zenith, and the other radars' plots could not tell "
+                           "which (docs/zenith.md)");
+  }
   if (bp.loss()) {
     // One entry per (target, instant): in ML the plots sharing a target
     // block are listed together (with two radars the data cannot say which
@@ -255,6 +262,7 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
   // plot and 3 target coordinates per group; pairwise 3 (k - 1) residuals
   // per group of k plots and no target.
   res.fit_data_residuals = 3L * (res.plots_used - (options.formulation == Formulation::kMl ? 0 : res.multi_radar_groups));
+  res.fit_data_residuals -= 3L * res.zenith_undecidable_groups;  // pairs: 3 residuals each (groups: at least 3)
   res.fit_eliminated = options.formulation == Formulation::kMl ? 3L * res.multi_radar_groups : 0;
   res.space = ParameterSpace::Free(data.radar_ids, bp.fixed());
   FinishResult(data, ComputeBiasInformation(bp), &res);

@@ -69,6 +69,7 @@ struct CalibrationResult {
   double seconds = 0.0;
   int plots_total = 0, plots_used = 0, multi_radar_groups = 0, single_radar_groups = 0;
   int plots_excluded_abcm = 0;            // near the zenith, ABCM only
+  int zenith_undecidable_groups = 0;      // pairwise: left out at the zenith (batch/zenith_branch.h)
   std::vector<DownWeighted> down_weighted;  // robust loss only, worst first
   std::vector<std::string> sensors_without_plots;
 

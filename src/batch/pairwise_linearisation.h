@@ -61,6 +61,7 @@
 #include <Eigen/Core>
 
 #include "batch/plot_geometry.h"
+#include "batch/zenith_branch.h"
 #include "model/measurement.h"
 #include "residuals/analytic_models.h"
 #include "residuals/pairwise_residual.h"
@@ -175,7 +176,7 @@ void AtFusedTarget(const PlotGeometry& g, const Eigen::Vector3d& fused, const do
 // geometry (steps 1-4), with the analytic model. cached_*: the radars'
 // rotations at β (or null).
 template <class Model>
-void LinearisePairFused(const PlotGeometry& a, const PlotGeometry& b, const double* bias_a, const double* bias_b,
+void LinearisePairFusedOnBranch(const PlotGeometry& a, const PlotGeometry& b, const double* bias_a, const double* bias_b,
                         const AttitudeRotation* cached_a, const AttitudeRotation* cached_b, Eigen::Vector3d* e,
                         PairJacobian* jac_a, PairJacobian* jac_b) {
   using pairwise_internal::AtFusedTarget;
@@ -203,7 +204,62 @@ void LinearisePairFused(const PlotGeometry& a, const PlotGeometry& b, const doub
 struct GroupLinearisation {
   Eigen::VectorXd e;
   std::vector<Eigen::Matrix<double, Eigen::Dynamic, kNumBiases>> jacobians;
+  // The group is undecidable at the zenith (batch/zenith_branch.h): e and
+  // the Jacobians are zero (it adds nothing); the caller counts it.
+  bool zenith_undecidable = false;
 };
+
+namespace pairwise_internal {
+
+// The zenith branch of a group's plots at the biases with the analytic
+// model's inversion (ResolveZenithBranches); false when undecidable.
+template <class Model>
+bool ResolveBranches(const std::vector<const PlotGeometry*>& members, const std::vector<const double*>& bias,
+                     const std::vector<const AttitudeRotation*>& cached, std::vector<PlotGeometry>* storage,
+                     std::vector<const PlotGeometry*>* resolved) {
+  const Eigen::Vector3d origin = members[0]->radar_ecef;
+  return ResolveZenithBranches(
+      members, bias,
+      [&](const PlotGeometry& g, int k, Eigen::Matrix3d* cov) {
+        return ImpliedPosition<Model>(g, bias[k], cached[k], origin, cov);
+      },
+      storage, resolved);
+}
+
+// An undecidable group's linearisation: zero rows.
+inline GroupLinearisation UndecidableGroup(int n) {
+  GroupLinearisation out;
+  out.e = Eigen::VectorXd::Zero(3 * (n - 1));
+  out.jacobians.assign(n, Eigen::Matrix<double, Eigen::Dynamic, kNumBiases>::Zero(3 * (n - 1), kNumBiases));
+  out.zenith_undecidable = true;
+  return out;
+}
+
+}  // namespace pairwise_internal
+
+// LinearisePairFusedOnBranch with each plot on its zenith branch
+// (batch/zenith_branch.h). Returns false for an undecidable pair (e and the
+// Jacobians zero: it adds nothing), which the caller counts.
+template <class Model>
+bool LinearisePairFused(const PlotGeometry& a, const PlotGeometry& b, const double* bias_a, const double* bias_b,
+                        const AttitudeRotation* cached_a, const AttitudeRotation* cached_b, Eigen::Vector3d* e,
+                        PairJacobian* jac_a, PairJacobian* jac_b) {
+  if (!NeedsZenithBranch(a, bias_a) && !NeedsZenithBranch(b, bias_b)) {
+    LinearisePairFusedOnBranch<Model>(a, b, bias_a, bias_b, cached_a, cached_b, e, jac_a, jac_b);
+    return true;
+  }
+  std::vector<PlotGeometry> storage;
+  std::vector<const PlotGeometry*> resolved;
+  if (!pairwise_internal::ResolveBranches<Model>({&a, &b}, {bias_a, bias_b}, {cached_a, cached_b}, &storage,
+                                                 &resolved)) {
+    e->setZero();
+    jac_a->setZero();
+    jac_b->setZero();
+    return false;
+  }
+  LinearisePairFusedOnBranch<Model>(*resolved[0], *resolved[1], bias_a, bias_b, cached_a, cached_b, e, jac_a, jac_b);
+  return true;
+}
 
 namespace pairwise_internal {
 
@@ -254,7 +310,7 @@ GroupLinearisation StackGroup(const std::vector<Eigen::Vector3d>& x, const std::
 
 // A group of n >= 2 plots (steps 1-4) with the analytic model.
 template <class Model>
-GroupLinearisation LineariseGroupFused(const std::vector<const PlotGeometry*>& members,
+GroupLinearisation LineariseGroupFusedOnBranch(const std::vector<const PlotGeometry*>& members,
                                        const std::vector<const double*>& bias,
                                        const std::vector<const AttitudeRotation*>& cached) {
   const int n = static_cast<int>(members.size());
@@ -272,9 +328,23 @@ GroupLinearisation LineariseGroupFused(const std::vector<const PlotGeometry*>& m
 // The same steps by automatic differentiation of the templated model
 // (Model: RotationModel or AbcmModel of residuals/plot_models.h), the
 // reference implementation.
+// LineariseGroupFusedOnBranch with each plot on its zenith branch
+// (zenith_undecidable: excluded, to be counted).
 template <class Model>
-GroupLinearisation LineariseGroupReference(const std::vector<const PlotGeometry*>& members,
-                                           const std::vector<const double*>& bias) {
+GroupLinearisation LineariseGroupFused(const std::vector<const PlotGeometry*>& members,
+                                       const std::vector<const double*>& bias,
+                                       const std::vector<const AttitudeRotation*>& cached) {
+  if (!AnyNeedsZenithBranch(members, bias)) return LineariseGroupFusedOnBranch<Model>(members, bias, cached);
+  std::vector<PlotGeometry> storage;
+  std::vector<const PlotGeometry*> resolved;
+  if (!pairwise_internal::ResolveBranches<Model>(members, bias, cached, &storage, &resolved))
+    return pairwise_internal::UndecidableGroup(static_cast<int>(members.size()));
+  return LineariseGroupFusedOnBranch<Model>(resolved, bias, cached);
+}
+
+template <class Model>
+GroupLinearisation LineariseGroupReferenceOnBranch(const std::vector<const PlotGeometry*>& members,
+                                                   const std::vector<const double*>& bias) {
   const int n = static_cast<int>(members.size());
   const Eigen::Vector3d& origin = members[0]->radar_ecef;
   std::vector<Eigen::Vector3d> x(n);
@@ -297,6 +367,26 @@ GroupLinearisation LineariseGroupReference(const std::vector<const PlotGeometry*
         for (int r = 0; r < 3; ++r) t->row(r) = xj[r].v.transpose();
         *c = PlotEcefCovariance(at, bias[k]);
       });
+}
+
+// LineariseGroupReferenceOnBranch with each plot on its zenith branch, the
+// branch chosen with the templated model's inversion.
+template <class Model>
+GroupLinearisation LineariseGroupReference(const std::vector<const PlotGeometry*>& members,
+                                           const std::vector<const double*>& bias) {
+  if (!AnyNeedsZenithBranch(members, bias)) return LineariseGroupReferenceOnBranch<Model>(members, bias);
+  std::vector<PlotGeometry> storage;
+  std::vector<const PlotGeometry*> resolved;
+  const Eigen::Vector3d origin = members[0]->radar_ecef;
+  const bool decided = ResolveZenithBranches(
+      members, bias,
+      [&](const PlotGeometry& g, int k, Eigen::Matrix3d* cov) {
+        *cov = PlotEcefCovariance(g, bias[k]);
+        return Eigen::Vector3d(PlotEcefRelative<Model>(g, bias[k], origin));
+      },
+      &storage, &resolved);
+  if (!decided) return pairwise_internal::UndecidableGroup(static_cast<int>(members.size()));
+  return LineariseGroupReferenceOnBranch<Model>(resolved, bias);
 }
 
 // The linear model of a group's residuals about the biases `at` it was

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numeric>
 #include <type_traits>
 
 #include <glog/logging.h>
@@ -57,6 +59,45 @@ struct PairRows {
 };
 
 }  // namespace
+
+template <class Model>
+bool PairwiseNormalEquations::ZenithBranchOf(const Pair& p, double const* const* bias,
+                                             const AttitudeRotation* rotations, BiasJacobian* ja, BiasJacobian* jb,
+                                             Eigen::Vector3d* xa, Eigen::Vector3d* xb) const {
+  const double* ba = bias[p.slot_a];
+  const double* bb = bias[p.slot_b];
+  if (!NeedsZenithBranch(*p.a.plot, ba) && !NeedsZenithBranch(*p.b.plot, bb)) return false;
+  std::vector<PlotGeometry> storage;
+  std::vector<const PlotGeometry*> resolved;
+  if (!pairwise_internal::ResolveBranches<Model>({p.a.plot, p.b.plot}, {ba, bb},
+                                                 {&rotations[p.slot_a], &rotations[p.slot_b]}, &storage,
+                                                 &resolved)) {
+    xa->setConstant(std::numeric_limits<double>::quiet_NaN());
+    return true;
+  }
+  *xa = Model::EnuFromPlot(*resolved[0], ba, &rotations[p.slot_a], ja);
+  *xb = Model::EnuFromPlot(*resolved[1], bb, &rotations[p.slot_b], jb);
+  return true;
+}
+
+template <class Model>
+bool PairwiseNormalEquations::GroupZenithBranches(const Group& grp, double const* const* bias,
+                                                  const AttitudeRotation* rotations,
+                                                  std::vector<PlotGeometry>* storage,
+                                                  std::vector<const PlotGeometry*>* resolved) const {
+  const int n = static_cast<int>(grp.members.size());
+  std::vector<const double*> b(n);
+  std::vector<const AttitudeRotation*> cached(n);
+  for (int k = 0; k < n; ++k) {
+    b[k] = bias[grp.slots[k]];
+    cached[k] = &rotations[grp.slots[k]];
+  }
+  if (!AnyNeedsZenithBranch(grp.members, b)) {
+    *resolved = grp.members;
+    return true;
+  }
+  return pairwise_internal::ResolveBranches<Model>(grp.members, b, cached, storage, resolved);
+}
 
 PairwiseNormalEquations::PairwiseNormalEquations(const CalibrationData& data, ModelKind model, int threads,
                                                  bool fused)
@@ -138,7 +179,8 @@ void PairwiseNormalEquations::Finish() {
 
 template <class Model>
 NormalEquations PairwiseNormalEquations::AccumulateModel(double const* const* bias,
-                                                                                  bool jacobians) const {
+                                                                                  bool jacobians,
+                                                                                  int* zenith_undecidable) const {
   const int slots = static_cast<int>(slot_radars_.size());
   // What depends on the biases only: T_p2ENU of each (stabilised) radar.
   std::vector<AttitudeRotation> rotations(slots);
@@ -163,6 +205,7 @@ NormalEquations PairwiseNormalEquations::AccumulateModel(double const* const* bi
   const int pair_chunks = ChunkCount(static_cast<long>(pairs_.size()), kPairsPerChunk);
   const int group_chunks = ChunkCount(static_cast<long>(groups_.size()), kGroupsPerChunk);
   std::vector<NormalEquationSums> sums(pair_chunks + group_chunks, NormalEquationSums(jacobians ? slots : 0));
+  std::vector<int> undecidable(pair_chunks + group_chunks, 0);  // at the zenith (batch/zenith_branch.h)
   ParallelForChunks(pair_chunks + group_chunks, threads_, [&](int chunk) {
     NormalEquationSums& out = sums[chunk];
     if (chunk < pair_chunks) {
@@ -182,8 +225,15 @@ NormalEquations PairwiseNormalEquations::AccumulateModel(double const* const* bi
       };
       for (long i = begin; i < end; ++i) {
         const Pair& p = pairs_[i];
-        const Eigen::Vector3d xa = enu(p.a, p.slot_a, jacobians ? &ja : nullptr);
-        const Eigen::Vector3d xb = enu(p.b, p.slot_b, jacobians ? &jb : nullptr);
+        Eigen::Vector3d xa, xb;
+        if (!ZenithBranchOf<Model>(p, bias, rotations.data(), jacobians ? &ja : nullptr, jacobians ? &jb : nullptr,
+                                   &xa, &xb)) {
+          xa = enu(p.a, p.slot_a, jacobians ? &ja : nullptr);
+          xb = enu(p.b, p.slot_b, jacobians ? &jb : nullptr);
+        } else if (!xa.allFinite()) {
+          ++undecidable[chunk];  // left out
+          continue;
+        }
         const Eigen::Vector3d e = p.c + p.wa * xa - p.wb * xb;
         out.AddCost(e.squaredNorm());
         if (!jacobians) continue;
@@ -205,8 +255,14 @@ NormalEquations PairwiseNormalEquations::AccumulateModel(double const* const* bi
       const int m = 3 * (n - 1);
       std::vector<BiasJacobian> j(n);
       std::vector<Eigen::Vector3d> x(n);
+      std::vector<PlotGeometry> storage;
+      std::vector<const PlotGeometry*> resolved;
+      if (!GroupZenithBranches<Model>(grp, bias, rotations.data(), &storage, &resolved)) {
+        ++undecidable[chunk];  // left out
+        continue;
+      }
       for (int k = 0; k < n; ++k)
-        x[k] = Model::EnuFromPlot(*grp.members[k], bias[grp.slots[k]], &rotations[grp.slots[k]],
+        x[k] = Model::EnuFromPlot(*resolved[k], bias[grp.slots[k]], &rotations[grp.slots[k]],
                                   jacobians ? &j[k] : nullptr);
       const Eigen::Vector3d& origin = grp.members[0]->radar_ecef;
       const Eigen::Vector3d ref = EcefRelativeFromEnu(*grp.members[0], x[0], origin);
@@ -233,18 +289,20 @@ NormalEquations PairwiseNormalEquations::AccumulateModel(double const* const* bi
       }
     }
   });
-
+  *zenith_undecidable = std::accumulate(undecidable.begin(), undecidable.end(), 0);
   return Reduce(sums, slots, jacobians);
 }
 
 template <class Model>
-NormalEquations PairwiseNormalEquations::AccumulateFused(double const* const* bias) const {
+NormalEquations PairwiseNormalEquations::AccumulateFused(double const* const* bias,
+                                                         int* zenith_undecidable) const {
   const int slots = static_cast<int>(slot_radars_.size());
   std::vector<AttitudeRotation> rotations(slots);
   for (int s = 0; s < slots; ++s) rotations[s] = AttitudeRotationAt(bias[s], ReportedAttitude{});
   const int pair_chunks = ChunkCount(static_cast<long>(pairs_.size()), kPairsPerChunk);
   const int group_chunks = ChunkCount(static_cast<long>(groups_.size()), kGroupsPerChunk);
   std::vector<NormalEquationSums> sums(pair_chunks + group_chunks, NormalEquationSums(slots));
+  std::vector<int> undecidable(pair_chunks + group_chunks, 0);  // at the zenith (batch/zenith_branch.h)
   ParallelForChunks(pair_chunks + group_chunks, threads_, [&](int chunk) {
     NormalEquationSums& out = sums[chunk];
     if (chunk < pair_chunks) {
@@ -261,8 +319,11 @@ NormalEquations PairwiseNormalEquations::AccumulateFused(double const* const* bi
       PairJacobian ja, jb;
       for (long i = begin; i < end; ++i) {
         const Pair& p = pairs_[i];
-        LinearisePairFused<Model>(*p.a.plot, *p.b.plot, bias[p.slot_a], bias[p.slot_b], &rotations[p.slot_a],
-                                  &rotations[p.slot_b], &e, &ja, &jb);
+        if (!LinearisePairFused<Model>(*p.a.plot, *p.b.plot, bias[p.slot_a], bias[p.slot_b], &rotations[p.slot_a],
+                                       &rotations[p.slot_b], &e, &ja, &jb)) {
+          ++undecidable[chunk];  // left out
+          continue;
+        }
         out.AddCost(e.squaredNorm());
         PairRows& rows = stack_for(p.slot_a, p.slot_b);
         const int row = 3 * rows.pairs;
@@ -288,6 +349,10 @@ NormalEquations PairwiseNormalEquations::AccumulateFused(double const* const* bi
         cached[k] = &rotations[grp.slots[k]];
       }
       const GroupLinearisation lin = LineariseGroupFused<Model>(grp.members, b, cached);
+      if (lin.zenith_undecidable) {
+        ++undecidable[chunk];  // left out
+        continue;
+      }
       out.AddCost(lin.e.squaredNorm());
       for (int k = 0; k < n; ++k) {
         out.g[grp.slots[k]].noalias() += lin.jacobians[k].transpose() * lin.e;
@@ -297,15 +362,17 @@ NormalEquations PairwiseNormalEquations::AccumulateFused(double const* const* bi
       }
     }
   });
+  *zenith_undecidable = std::accumulate(undecidable.begin(), undecidable.end(), 0);
   return Reduce(sums, slots, true);
 }
 
 void PairwiseNormalEquations::Relinearise(double const* const* slot_biases) {
   CHECK(fused_);
   const int slots = static_cast<int>(slot_radars_.size());
-  linear_ = model_ == ModelKind::kRotation        ? AccumulateFused<RotationAnalytic>(slot_biases)
-            : model_ == ModelKind::kAbcmAboutZero ? AccumulateFused<AbcmAboutZeroAnalytic>(slot_biases)
-                                                  : AccumulateFused<AbcmAnalytic>(slot_biases);
+  int* u = &zenith_undecidable_;
+  linear_ = model_ == ModelKind::kRotation        ? AccumulateFused<RotationAnalytic>(slot_biases, u)
+            : model_ == ModelKind::kAbcmAboutZero ? AccumulateFused<AbcmAboutZeroAnalytic>(slot_biases, u)
+                                                  : AccumulateFused<AbcmAnalytic>(slot_biases, u);
   linear_at_.resize(static_cast<size_t>(slots) * kNumBiases);
   for (int s = 0; s < slots; ++s)
     std::copy(slot_biases[s], slot_biases[s] + kNumBiases, linear_at_.begin() + kNumBiases * s);
@@ -336,12 +403,18 @@ NormalEquations PairwiseNormalEquations::Accumulate(double const* const* slot_bi
   for (int s = 0; s < slots; ++s) std::copy(slot_biases[s], slot_biases[s] + kNumBiases, at.begin() + kNumBiases * s);
   const std::lock_guard<std::mutex> lock(kept_mutex_);
   if (at != kept_at_) {
-    kept_ = model_ == ModelKind::kRotation        ? AccumulateModel<RotationAnalytic>(slot_biases, true)
-            : model_ == ModelKind::kAbcmAboutZero ? AccumulateModel<AbcmAboutZeroAnalytic>(slot_biases, true)
-                                                  : AccumulateModel<AbcmAnalytic>(slot_biases, true);
+    int* u = &zenith_undecidable_;
+    kept_ = model_ == ModelKind::kRotation        ? AccumulateModel<RotationAnalytic>(slot_biases, true, u)
+            : model_ == ModelKind::kAbcmAboutZero ? AccumulateModel<AbcmAboutZeroAnalytic>(slot_biases, true, u)
+                                                  : AccumulateModel<AbcmAnalytic>(slot_biases, true, u);
     kept_at_ = std::move(at);
   }
   return kept_;
+}
+
+int PairwiseNormalEquations::zenith_undecidable() const {
+  const std::lock_guard<std::mutex> lock(kept_mutex_);
+  return zenith_undecidable_;
 }
 
 bool PairwiseNormalEquations::Evaluate(double const* const* parameters, double* residuals,

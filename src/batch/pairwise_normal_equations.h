@@ -51,6 +51,7 @@
 #include "batch/bulk_allocator.h"
 #include "batch/normal_equations.h"
 #include "batch/plot_geometry.h"
+#include "residuals/analytic_models.h"
 
 namespace radreg {
 
@@ -97,6 +98,10 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
   long num_pairs() const { return static_cast<long>(pairs_.size()); }
+  // The pairs and groups left out (adding nothing) at the last
+  // linearisation or evaluation because the zenith branch of a plot could
+  // not be decided (batch/zenith_branch.h).
+  int zenith_undecidable() const;
 
  private:
   // What the rotation model reads of a plot, copied so that the
@@ -130,10 +135,22 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
     std::vector<int> slots;
     Eigen::MatrixXd whitening;
   };
+  // *zenith_undecidable: the pairs and groups left out as undecidable at
+  // the zenith (batch/zenith_branch.h).
   template <class Model>
-  NormalEquations AccumulateModel(double const* const* slot_biases, bool jacobians) const;
+  NormalEquations AccumulateModel(double const* const* slot_biases, bool jacobians, int* zenith_undecidable) const;
   template <class Model>
-  NormalEquations AccumulateFused(double const* const* slot_biases) const;
+  NormalEquations AccumulateFused(double const* const* slot_biases, int* zenith_undecidable) const;
+  // The measured geometry's zenith branch of a pair (false: neither plot
+  // needs one, *xa, *xb untouched; true: the positions on the chosen
+  // branches, or *xa NaN when undecidable) and of a group (false when
+  // undecidable; *resolved the plots to invert).
+  template <class Model>
+  bool ZenithBranchOf(const Pair& p, double const* const* bias, const AttitudeRotation* rotations,
+                      BiasJacobian* ja, BiasJacobian* jb, Eigen::Vector3d* xa, Eigen::Vector3d* xb) const;
+  template <class Model>
+  bool GroupZenithBranches(const Group& grp, double const* const* bias, const AttitudeRotation* rotations,
+                           std::vector<PlotGeometry>* storage, std::vector<const PlotGeometry*>* resolved) const;
   NormalEquations LinearModelAt(double const* const* slot_biases) const;
 
   // The last evaluation (see Accumulate): at `kept_at_` (the slots' biases
@@ -141,6 +158,9 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   mutable std::mutex kept_mutex_;
   mutable std::vector<double> kept_at_;
   mutable NormalEquations kept_;
+  // Pairs and groups left out as undecidable at the zenith at the last
+  // linearisation (fused) or evaluation (measured; under kept_mutex_).
+  mutable int zenith_undecidable_ = 0;
 
   const CalibrationData& data_;
   const ModelKind model_;

@@ -70,6 +70,8 @@ int FilterImpl(const FilterCommandOptions& options, std::ostream& out) {
         << result.updates << " with a measurement (" << result.groups_used << " targets seen by two or more radars, "
         << result.single_radar_groups << " by one only";
   if (result.abcm_excluded_plots) human << ", " << result.abcm_excluded_plots << " plots the ABCM cannot use";
+  if (result.zenith_undecidable_groups)
+    human << ", " << result.zenith_undecidable_groups << " groups left out at the zenith (branch undecidable)";
   human << "), " << Fmt("%.3f", result.seconds) << " s\n\n";
   const HistoryRow& last = result.history.back();
   human << "final estimates (scan " << last.scan << ", t = " << Fmt("%.6g", last.time_s) << " s):\n";

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iterator>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -74,9 +75,28 @@ namespace {
 class RegistrationFilter {
  public:
   virtual ~RegistrationFilter() = default;
+  // The update with the scan's plots near the zenith on their branch at the
+  // current state (ScanMeasurement::OnZenithBranches).
   virtual void Update(const ScanMeasurement& measurement) = 0;
   virtual Eigen::VectorXd state() const = 0;
   virtual Eigen::MatrixXd covariance() const = 0;
+  // Groups left out as undecidable at the zenith so far.
+  int zenith_undecidable() const { return zenith_undecidable_; }
+
+ protected:
+  // The measurement to update with: the scan's own, or its plots on their
+  // zenith branches at the blocks (*holder keeps it). Null when nothing is
+  // left (every group undecidable): no update.
+  template <class Model>
+  const ScanMeasurement* OnBranches(const ScanMeasurement& measurement, const std::vector<BiasVector>& blocks,
+                                    std::optional<ScanMeasurement>* holder) {
+    *holder = measurement.OnZenithBranches<Model>(blocks, &zenith_undecidable_);
+    if (!holder->has_value()) return &measurement;
+    return (*holder)->size() > 0 ? &**holder : nullptr;
+  }
+
+ private:
+  int zenith_undecidable_ = 0;
 };
 
 template <class Model>
@@ -88,7 +108,12 @@ class UnscentedRegistration : public RegistrationFilter {
         geometry_(geometry),
         filter_(layout.prior_mean(), Eigen::MatrixXd(layout.prior_std().asDiagonal()), parameters) {}
 
-  void Update(const ScanMeasurement& measurement) override {
+  void Update(const ScanMeasurement& scan_measurement) override {
+    std::optional<ScanMeasurement> holder;
+    const ScanMeasurement* on_branches =
+        OnBranches<Model>(scan_measurement, layout_.Blocks(filter_.state()), &holder);
+    if (on_branches == nullptr) return;
+    const ScanMeasurement& measurement = *on_branches;
     MeasurementFunction h;
     if (geometry_ == GeometryKind::kMeasured) {
       h = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& w, Eigen::VectorXd* z) {
@@ -128,8 +153,12 @@ class LinearizedRegistration : public RegistrationFilter {
         geometry_(geometry),
         filter_(layout.prior_mean(), Eigen::MatrixXd(layout.prior_std().cwiseAbs2().asDiagonal())) {}
 
-  void Update(const ScanMeasurement& measurement) override {
+  void Update(const ScanMeasurement& scan_measurement) override {
     const std::vector<BiasVector> current = layout_.Blocks(filter_.state());
+    std::optional<ScanMeasurement> holder;
+    const ScanMeasurement* on_branches = OnBranches<Model>(scan_measurement, current, &holder);
+    if (on_branches == nullptr) return;
+    const ScanMeasurement& measurement = *on_branches;
     // H and C R Cᵀ at the measured plots (the paper's eq. 16) or at the
     // fused ones; the innovation is always the measured plots'.
     ScanMeasurement::Linearization lin;
@@ -230,6 +259,14 @@ FilterResult RunFilter(const CalibrationData& data, const Sensors& sensors, cons
   res.state = filter->state();
   res.covariance = filter->covariance();
   res.biases = layout.Blocks(res.state);
+  res.zenith_undecidable_groups = filter->zenith_undecidable();
+  if (res.zenith_undecidable_groups > 0) {
+    SolveLog(options.log_per_solve, SolveLogLevel::kWarning,
+             std::to_string(res.zenith_undecidable_groups) +
+                 " groups left out: a plot within its elevation bias of the zenith can be the target or its "
+                 "mirror image across the zenith, and the other radars' plots could not tell which "
+                 "(docs/zenith.md)");
+  }
   SolveLog(options.log_per_solve, SolveLogLevel::kInfo,
            std::string(FilterMethodName(options.method)) + ": " + std::to_string(res.scans) + " scans in " +
                FormatNumber(res.seconds) + " s");

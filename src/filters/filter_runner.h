@@ -84,6 +84,7 @@ struct FilterResult {
   int groups_used = 0;               // targets seen by >= 2 radars at an instant
   int single_radar_groups = 0;       // seen by one radar only: no information
   int abcm_excluded_plots = 0;       // ABCM methods: plots it cannot use (ScansOf)
+  int zenith_undecidable_groups = 0;  // left out at the zenith (ScanMeasurement::OnZenithBranches)
   double seconds = 0.0;              // filtering time (s)
   std::vector<HistoryRow> history;   // SPEC §5.6, every scan
   Eigen::VectorXd state;             // final x (internal units)

@@ -194,13 +194,19 @@ std::vector<Scan> ScansOf(const CalibrationData& data, ModelKind model) {
 }
 
 ScanMeasurement::ScanMeasurement(const CalibrationData& data, const Scan& scan) {
-  int m = 0, q = 0;
   for (const std::vector<int>& members : scan.groups) {
     std::vector<PlotGeometry> group;
     for (const int p : members) group.push_back(data.plots[p]);
+    groups_.push_back(std::move(group));
+  }
+  SetDifferencesAndNoise();
+}
+
+void ScanMeasurement::SetDifferencesAndNoise() {
+  int m = 0, q = 0;
+  for (const std::vector<PlotGeometry>& group : groups_) {
     m += 3 * (static_cast<int>(group.size()) - 1);
     q += 3 * static_cast<int>(group.size());
-    groups_.push_back(std::move(group));
   }
   z_.resize(m);
   noise_std_.resize(q);

@@ -65,6 +65,7 @@
 
 #include "batch/batch_problem.h"
 #include "batch/plot_geometry.h"
+#include "batch/zenith_branch.h"
 #include "data/sensors.h"
 #include "model/bias.h"
 #include "residuals/pairwise_residual.h"
@@ -193,8 +194,20 @@ class ScanMeasurement {
   template <class Model>
   ScanMeasurement FusedGeometry(const std::vector<BiasVector>& blocks) const;
 
+  // The plots near the zenith on their branch at the blocks
+  // (batch/zenith_branch.h): a plot whose report can be the target or its
+  // mirror image across the zenith is read as the raw measurement whose
+  // inversion is nearer the target the group's other plots imply (the
+  // predicted target), an undecidable group is left out and counted in
+  // *undecidable. std::nullopt when no plot needs a branch (the measurement
+  // as it is). The result may hold no group.
+  template <class Model>
+  std::optional<ScanMeasurement> OnZenithBranches(const std::vector<BiasVector>& blocks, int* undecidable) const;
+
  private:
   ScanMeasurement() = default;
+  // z and the noise std from groups_.
+  void SetDifferencesAndNoise();
   // T_p2ENU (EnuFromPlatformBiased) of the plot_index-th plot at `bias`,
   // from a one-entry cache per plot that keeps the first attitude biases
   // asked for (in an SRUKF update: the mean's, shared by the central sigma
@@ -311,6 +324,47 @@ typename ScanMeasurement::Linearization ScanMeasurement::Linearize(
         lin.noise_covariance.block<3, 3>(first_row + 3 * k, first_row + 3 * l) += reference_covariance;
   }
   return lin;
+}
+
+template <class Model>
+std::optional<ScanMeasurement> ScanMeasurement::OnZenithBranches(const std::vector<BiasVector>& blocks,
+                                                                 int* undecidable) const {
+  bool any = false;
+  for (const std::vector<PlotGeometry>& group : groups_)
+    for (const PlotGeometry& g : group) any = any || NeedsZenithBranch(g, blocks[g.radar].data());
+  if (!any) return std::nullopt;
+  ScanMeasurement out;
+  for (const std::vector<PlotGeometry>& group : groups_) {
+    std::vector<const PlotGeometry*> members;
+    std::vector<const double*> bias;
+    for (const PlotGeometry& g : group) {
+      members.push_back(&g);
+      bias.push_back(blocks[g.radar].data());
+    }
+    if (!AnyNeedsZenithBranch(members, bias)) {
+      out.groups_.push_back(group);
+      continue;
+    }
+    const Eigen::Vector3d origin = group[0].radar_ecef;
+    std::vector<PlotGeometry> storage;
+    std::vector<const PlotGeometry*> resolved;
+    const bool decided = ResolveZenithBranches(
+        members, bias,
+        [&](const PlotGeometry& g, int k, Eigen::Matrix3d* cov) {
+          *cov = PlotEcefCovariance(g, bias[k]);
+          return Eigen::Vector3d(PlotEcefRelative<Model>(g, bias[k], origin));
+        },
+        &storage, &resolved);
+    if (!decided) {
+      ++*undecidable;
+      continue;
+    }
+    std::vector<PlotGeometry> chosen;
+    for (const PlotGeometry* g : resolved) chosen.push_back(*g);
+    out.groups_.push_back(std::move(chosen));
+  }
+  out.SetDifferencesAndNoise();
+  return out;
 }
 
 template <class Model>

@@ -73,6 +73,40 @@ void DirectionResidual(const T& measured_azimuth, const T& measured_elevation, c
   }
 }
 
+// The other reading of a reported direction: the raw measurement that
+// FoldDirection brings to (θ, ε), (θ + π, π − ε) above the horizon and
+// (θ + π, −π − ε) below it. The same line of sight (eq. 6a gives the same
+// unit vector); a different chart, so an inversion that subtracts the
+// angle biases from it, (θ + π − Δθ, π − ε − Δε), gives the point at
+// elevation ε + Δε instead of ε − Δε on the great circle through the
+// zenith: 2 Δε r apart.
+template <typename T>
+void UnfoldedReading(const T& azimuth, const T& elevation, T* raw_azimuth, T* raw_elevation) {
+  *raw_azimuth = azimuth + T(kPi);
+  *raw_elevation = (ScalarPart(elevation) >= 0.0 ? T(kPi) : T(-kPi)) - elevation;
+}
+
+// Which raw measurements a reported direction can be, for a radar with
+// elevation bias Δε: a raw elevation e_raw is a possible measurement when
+// the platform elevation it implies, e_raw − Δε, is within the noise
+// allowance `margin` of [−π/2, π/2]. Within |Δε| + margin of the zenith
+// (or the nadir) both readings are possible: a target and its mirror image
+// across the zenith give the same report, and an inversion of that one
+// plot cannot tell which (the caller decides with other information).
+enum class DirectionReadings { kPlain, kUnfolded, kBoth };
+
+inline DirectionReadings AdmissibleReadings(double elevation, double elevation_bias, double margin) {
+  auto admissible = [&](double raw) {
+    const double platform = raw - elevation_bias;
+    return platform <= kPi / 2 + margin && platform >= -kPi / 2 - margin;
+  };
+  double raw_azimuth, raw_elevation;
+  UnfoldedReading(0.0, elevation, &raw_azimuth, &raw_elevation);
+  const bool plain = admissible(elevation), unfolded = admissible(raw_elevation);
+  if (plain && unfolded) return DirectionReadings::kBoth;
+  return unfolded ? DirectionReadings::kUnfolded : DirectionReadings::kPlain;
+}
+
 }  // namespace radreg
 
 #endif  // RADREG_MODEL_DIRECTION_H_

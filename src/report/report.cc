@@ -142,6 +142,7 @@ json ReportToJson(const CalibrationResult& r, const ReportContext& c) {
   j["radars_without_plots"] = r.sensors_without_plots;
   j["seconds"] = r.seconds;
   j["plots_excluded_abcm_near_zenith"] = r.plots_excluded_abcm;
+  j["groups_excluded_zenith_undecidable"] = r.zenith_undecidable_groups;
   j["loss"] = {{"type", LossName(r.options.loss)}, {"scale", r.options.loss_scale}};
   json dw = json::array();
   for (const DownWeighted& d : r.down_weighted) {
