@@ -45,6 +45,7 @@
 #include <map>
 #include <numeric>
 #include <set>
+#include <unordered_map>
 
 #include <ceres/ceres.h>
 #include <glog/logging.h>
@@ -59,6 +60,24 @@ constexpr double kGate = 16.27;      // chi-square 3 dof, 99.9 %
 constexpr double kMinMargin = 25.0;  // chi-square units
 constexpr double kMinInGate = 0.5;
 constexpr int kMinSamples = 3;
+
+// The envelope of the unknown biases the association tolerates: a plot of
+// a radar at range rho may be off its aircraft by up to kEnvelopeRad * rho
+// (8.6 deg of combined azimuth, elevation and attitude bias) plus
+// kEnvelopeM (range offsets). Two tracks whose time-aligned differences
+// are mostly beyond the sum of both radars' envelopes and the chi-square
+// gate at the widest scale (kMaxScale) could not be a candidate pair under
+// any bias within it: they are not aligned at all (see CandidatePairs).
+constexpr double kEnvelopeRad = 0.15;
+constexpr double kEnvelopeM = 5000.0;
+constexpr double kMaxScale = 0.01;       // rad: the angle-like scale before any fit, and its cap
+constexpr double kTimeBinS = 30.0;       // the time buckets of the coarse gate
+
+// The fit of the relative bias needs no more than a few thousand samples:
+// a pair's samples beyond kFitSamplesPerPair (or the share of
+// kFitSamples) are thinned, evenly over the pair's overlap.
+constexpr size_t kFitSamplesPerPair = 100;
+constexpr size_t kFitSamples = 6000;
 
 template <typename T>
 Vec3<T> PlotEcef(const AssociationPlot& p, const T* bias) {
@@ -116,22 +135,16 @@ std::vector<Sample> Align(const Track& a, const Track& b, const std::vector<Asso
   return out;
 }
 
+// The widest distance (m) at which b's plot may lie from a's aligned
+// position and still be inside the gate under some bias within the envelope.
+double EnvelopeDistance(double range_a, double range_b) {
+  return kEnvelopeRad * (range_a + range_b) + kEnvelopeM +
+         std::sqrt(kGate * (kMaxScale * kMaxScale * (range_a * range_a + range_b * range_b) + kFloorM * kFloorM));
+}
+
 struct Positions {  // every plot's ECEF under the current estimate
   std::vector<Eigen::Vector3d> x;
 };
-
-Positions PositionsUnder(const std::vector<AssociationPlot>& plots, int ra, int rb, const RelativeBias& bias) {
-  Positions pos;
-  pos.x.resize(plots.size());
-  for (size_t i = 0; i < plots.size(); ++i) {
-    if (plots[i].radar == ra) {
-      pos.x[i] = PlotEcef(plots[i], bias.a);
-    } else if (plots[i].radar == rb) {
-      pos.x[i] = PlotEcef(plots[i], bias.b) + Eigen::Vector3d(bias.shift[0], bias.shift[1], bias.shift[2]);
-    }
-  }
-  return pos;
-}
 
 Eigen::Vector3d Difference(const Sample& s, const Positions& pos) {
   const size_t pb = static_cast<size_t>(s.pb), a0 = static_cast<size_t>(s.pa0), a1 = static_cast<size_t>(s.pa1);
@@ -290,16 +303,6 @@ void FitRelativeBias(const std::vector<AssociationPlot>& plots,
   ceres::Solve(options, &problem, &summary);
 }
 
-double RobustSigma(const std::vector<std::vector<Sample>>& assigned, const Positions& pos, double fallback) {
-  std::vector<double> d2;
-  for (const auto& samples : assigned)
-    for (const Sample& s : samples) d2.push_back(Difference(s, pos).squaredNorm() / s.range2);
-  if (d2.size() < 8) return fallback;
-  std::nth_element(d2.begin(), d2.begin() + static_cast<long>(d2.size() / 2), d2.end());
-  // The median of a chi-square of 3 dof is 2.366.
-  return std::max(1e-5, std::sqrt(d2[d2.size() / 2] / 2.366));
-}
-
 struct PairResult {
   std::vector<std::pair<int, int>> pairs;  // (index in ta, index in tb)
   std::vector<double> margins;
@@ -307,43 +310,242 @@ struct PairResult {
   int iterations = 0;
 };
 
+// A track pair that may be one target (the coarse gate passed), with its
+// time-aligned samples.
+struct Candidate {
+  int i = 0, j = 0;  // index in ta, tb
+  std::vector<Sample> samples;
+};
+
+// The candidate pairs of tracks of A and B, near-linear in the plots: each
+// track is represented by its first plot in every kTimeBinS bucket of
+// time; two tracks present in one bucket whose representatives are within
+// the envelope distance (plus what an aircraft flies in a bucket) are
+// aligned (Align), and kept when >= kMinSamples samples of which >=
+// kMinInGate within the envelope distance of their zero-bias difference.
+// A pair left out has cost 0 under every bias within the envelope: it is
+// what the full cost matrix had there.
+std::vector<Candidate> CandidatePairs(const std::vector<AssociationPlot>& plots,
+                                      const std::vector<Eigen::Vector3d>& x0, const std::vector<Track>& ta,
+                                      const std::vector<Track>& tb) {
+  struct Entry {
+    int track, plot;
+  };
+  const auto bin_of = [&](int k) {
+    return static_cast<long>(std::floor(plots[static_cast<size_t>(k)].time_s / kTimeBinS));
+  };
+  std::map<long, std::vector<Entry>> bins_b;
+  for (size_t j = 0; j < tb.size(); ++j) {
+    long last = std::numeric_limits<long>::min();
+    for (const int k : tb[j].plots) {
+      const long bin = bin_of(k);
+      if (bin != last) bins_b[bin].push_back({static_cast<int>(j), k});
+      last = bin;
+    }
+  }
+  const double drift = kMaxSpeedMps * kTimeBinS;  // m an aircraft may fly between two plots of one bucket
+  std::vector<Candidate> out;
+  std::vector<int> seen(tb.size(), -1);  // the last track of A that tb[j] was a pair of
+  std::vector<int> partners;
+  for (size_t i = 0; i < ta.size(); ++i) {
+    partners.clear();
+    long last = std::numeric_limits<long>::min();
+    for (const int ka : ta[i].plots) {
+      const long bin = bin_of(ka);
+      if (bin == last) continue;
+      last = bin;
+      const auto it = bins_b.find(bin);
+      if (it == bins_b.end()) continue;
+      const AssociationPlot& pa = plots[static_cast<size_t>(ka)];
+      for (const Entry& e : it->second) {
+        if (seen[static_cast<size_t>(e.track)] == static_cast<int>(i)) continue;
+        const AssociationPlot& pb = plots[static_cast<size_t>(e.plot)];
+        const double reach =
+            EnvelopeDistance(pa.measured.range + drift, pb.measured.range + drift) + drift;
+        if ((x0[static_cast<size_t>(ka)] - x0[static_cast<size_t>(e.plot)]).squaredNorm() > reach * reach) continue;
+        seen[static_cast<size_t>(e.track)] = static_cast<int>(i);
+        partners.push_back(e.track);
+      }
+    }
+    std::sort(partners.begin(), partners.end());
+    for (const int j : partners) {
+      std::vector<Sample> samples = Align(ta[i], tb[static_cast<size_t>(j)], plots);
+      if (static_cast<int>(samples.size()) < kMinSamples) continue;
+      int inside = 0;
+      for (const Sample& smp : samples) {
+        const size_t b = static_cast<size_t>(smp.pb), a0 = static_cast<size_t>(smp.pa0),
+                     a1 = static_cast<size_t>(smp.pa1);
+        const double d = (x0[b] - ((1.0 - smp.w) * x0[a0] + smp.w * x0[a1])).norm();
+        inside += d <= EnvelopeDistance(std::max(plots[a0].measured.range, plots[a1].measured.range),
+                                        plots[b].measured.range);
+      }
+      if (inside < kMinInGate * static_cast<double>(samples.size())) continue;
+      out.push_back({static_cast<int>(i), j, std::move(samples)});
+    }
+  }
+  return out;
+}
+
+// The samples of a pair for the bias fit: all, or `cap` evenly spread.
+std::vector<Sample> Thinned(const std::vector<Sample>& samples, size_t cap) {
+  if (samples.size() <= cap) return samples;
+  std::vector<Sample> out;
+  out.reserve(cap);
+  for (size_t k = 0; k < cap; ++k) out.push_back(samples[k * samples.size() / cap]);
+  return out;
+}
+
+void FitThinned(const std::vector<AssociationPlot>& plots, const std::vector<const std::vector<Sample>*>& assigned,
+                double scale, RelativeBias* bias) {
+  const size_t cap =
+      std::max<size_t>(10, std::min(kFitSamplesPerPair, kFitSamples / std::max<size_t>(1, assigned.size())));
+  std::vector<std::vector<Sample>> thinned;
+  thinned.reserve(assigned.size());
+  for (const std::vector<Sample>* s : assigned) thinned.push_back(Thinned(*s, cap));
+  FitRelativeBias(plots, thinned, scale, bias);
+}
+
 // Associates the tracks of radars ra and rb; `anchors` are pairs of tracks
-// known to be one target (S:/A: ids both radars saw).
-PairResult AssociatePair(const std::vector<AssociationPlot>& plots, int ra, int rb, const std::vector<Track>& ta,
-                         const std::vector<Track>& tb, const std::vector<std::pair<Track, Track>>& anchors) {
+// known to be one target (S:/A: ids both radars saw). `x0`: every plot's
+// ECEF under zero bias.
+PairResult AssociatePair(const std::vector<AssociationPlot>& plots, const std::vector<Eigen::Vector3d>& x0, int ra,
+                         int rb, const std::vector<Track>& ta, const std::vector<Track>& tb,
+                         const std::vector<std::pair<const Track*, const Track*>>& anchors) {
   PairResult result;
   if (ta.empty() || tb.empty()) return result;
-  std::vector<std::vector<std::vector<Sample>>> samples(ta.size(), std::vector<std::vector<Sample>>(tb.size()));
-  for (size_t i = 0; i < ta.size(); ++i)
-    for (size_t j = 0; j < tb.size(); ++j) samples[i][j] = Align(ta[i], tb[j], plots);
+  const std::vector<Candidate> candidates = CandidatePairs(plots, x0, ta, tb);
   std::vector<std::vector<Sample>> anchor_samples;
-  for (const auto& [a, b] : anchors) anchor_samples.push_back(Align(a, b, plots));
+  for (const auto& [a, b] : anchors) anchor_samples.push_back(Align(*a, *b, plots));
 
-  const auto assign = [&](const RelativeBias& bias, double sigma, std::vector<std::vector<double>>* cost) {
-    const Positions pos = PositionsUnder(plots, ra, rb, bias);
-    cost->assign(ta.size(), std::vector<double>(tb.size(), 0.0));
-    for (size_t i = 0; i < ta.size(); ++i)
-      for (size_t j = 0; j < tb.size(); ++j) (*cost)[i][j] = PairCost(samples[i][j], pos, sigma);
-    return Hungarian(*cost);
+  // The plots whose positions the costs and the fit need.
+  std::vector<int> needed;
+  {
+    std::vector<char> mark(plots.size(), 0);
+    const auto add = [&](const std::vector<Sample>& samples) {
+      for (const Sample& smp : samples)
+        for (const int k : {smp.pb, smp.pa0, smp.pa1}) mark[static_cast<size_t>(k)] = 1;
+    };
+    for (const Candidate& c : candidates) add(c.samples);
+    for (const auto& smp : anchor_samples) add(smp);
+    for (size_t k = 0; k < plots.size(); ++k)
+      if (mark[k]) needed.push_back(static_cast<int>(k));
+  }
+  Positions pos;
+  pos.x.resize(plots.size());
+  const auto update = [&](const RelativeBias& bias) {
+    const Eigen::Vector3d shift(bias.shift[0], bias.shift[1], bias.shift[2]);
+    for (const int k : needed) {
+      const AssociationPlot& p = plots[static_cast<size_t>(k)];
+      pos.x[static_cast<size_t>(k)] = p.radar == ra ? PlotEcef(p, bias.a) : Eigen::Vector3d(PlotEcef(p, bias.b) + shift);
+    }
   };
-  const auto count_and_cost = [](const std::vector<int>& row, const std::vector<std::vector<double>>& cost) {
+
+  // Connected components of the candidate graph (tracks of A: i, of B:
+  // ta.size() + j): the assignment is solved on each alone.
+  std::vector<std::vector<int>> components;  // candidate indices
+  {
+    std::vector<int> parent(ta.size() + tb.size());
+    std::iota(parent.begin(), parent.end(), 0);
+    const auto root = [&](int x) {
+      while (parent[static_cast<size_t>(x)] != x) x = parent[static_cast<size_t>(x)] = parent[static_cast<size_t>(parent[static_cast<size_t>(x)])];
+      return x;
+    };
+    for (const Candidate& c : candidates) {
+      const int x = root(c.i), y = root(static_cast<int>(ta.size()) + c.j);
+      if (x != y) parent[static_cast<size_t>(y)] = x;
+    }
+    std::map<int, int> index;
+    for (size_t k = 0; k < candidates.size(); ++k) {
+      const int r = root(candidates[k].i);
+      const auto it = index.emplace(r, static_cast<int>(components.size())).first;
+      if (it->second == static_cast<int>(components.size())) components.emplace_back();
+      components[static_cast<size_t>(it->second)].push_back(static_cast<int>(k));
+    }
+  }
+  std::vector<std::vector<int>> of_row(ta.size()), of_col(tb.size());  // candidate indices per track
+  for (size_t k = 0; k < candidates.size(); ++k) {
+    of_row[static_cast<size_t>(candidates[k].i)].push_back(static_cast<int>(k));
+    of_col[static_cast<size_t>(candidates[k].j)].push_back(static_cast<int>(k));
+  }
+
+  // The assignment: row[i] = j or -1; cost[k] per candidate (0 for a non-candidate pair).
+  const auto assign = [&](const RelativeBias& bias, double sigma, std::vector<double>* cost) {
+    update(bias);
+    cost->assign(candidates.size(), 0.0);
+    for (size_t k = 0; k < candidates.size(); ++k) (*cost)[k] = PairCost(candidates[k].samples, pos, sigma);
+    std::vector<int> row(ta.size(), -1);
+    for (const std::vector<int>& comp : components) {
+      std::vector<int> rows, cols;
+      for (const int k : comp) {
+        rows.push_back(candidates[static_cast<size_t>(k)].i);
+        cols.push_back(candidates[static_cast<size_t>(k)].j);
+      }
+      std::sort(rows.begin(), rows.end());
+      rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+      std::sort(cols.begin(), cols.end());
+      cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
+      std::vector<std::vector<double>> m(rows.size(), std::vector<double>(cols.size(), 0.0));
+      for (const int k : comp) {
+        const Candidate& c = candidates[static_cast<size_t>(k)];
+        const size_t r = static_cast<size_t>(std::lower_bound(rows.begin(), rows.end(), c.i) - rows.begin());
+        const size_t q = static_cast<size_t>(std::lower_bound(cols.begin(), cols.end(), c.j) - cols.begin());
+        m[r][q] = (*cost)[static_cast<size_t>(k)];
+      }
+      const std::vector<int> local = Hungarian(m);
+      for (size_t r = 0; r < rows.size(); ++r)
+        if (local[r] >= 0) row[static_cast<size_t>(rows[r])] = cols[static_cast<size_t>(local[r])];
+    }
+    return row;
+  };
+  // The candidate index of an assigned pair (i, row[i]), -1 when none.
+  const auto candidate_of = [&](size_t i, int j) {
+    for (const int k : of_row[i])
+      if (candidates[static_cast<size_t>(k)].j == j) return k;
+    return -1;
+  };
+  const auto count_and_cost = [&](const std::vector<int>& row, const std::vector<double>& cost) {
     int n = 0;
     double c = 0;
-    for (size_t i = 0; i < row.size(); ++i)
-      if (row[i] >= 0 && cost[i][static_cast<size_t>(row[i])] < 0) {
+    for (size_t i = 0; i < row.size(); ++i) {
+      if (row[i] < 0) continue;
+      const int k = candidate_of(i, row[i]);
+      if (k >= 0 && cost[static_cast<size_t>(k)] < 0) {
         ++n;
-        c += cost[i][static_cast<size_t>(row[i])];
+        c += cost[static_cast<size_t>(k)];
       }
+    }
     return std::make_pair(n, c);
+  };
+  const auto assigned_samples = [&](const std::vector<int>& row, const std::vector<double>& cost) {
+    std::vector<const std::vector<Sample>*> out;
+    for (const auto& smp : anchor_samples) out.push_back(&smp);
+    for (size_t i = 0; i < row.size(); ++i) {
+      if (row[i] < 0) continue;
+      const int k = candidate_of(i, row[i]);
+      if (k >= 0 && cost[static_cast<size_t>(k)] < 0) out.push_back(&candidates[static_cast<size_t>(k)].samples);
+    }
+    return out;
+  };
+  const auto robust_sigma = [&](const std::vector<const std::vector<Sample>*>& assigned, double fallback) {
+    std::vector<double> d2;
+    for (const std::vector<Sample>* smp : assigned)
+      for (const Sample& x : *smp) d2.push_back(Difference(x, pos).squaredNorm() / x.range2);
+    if (d2.size() < 8) return fallback;
+    std::nth_element(d2.begin(), d2.begin() + static_cast<long>(d2.size() / 2), d2.end());
+    // The median of a chi-square of 3 dof is 2.366.
+    return std::min(kMaxScale, std::max(1e-5, std::sqrt(d2[d2.size() / 2] / 2.366)));
   };
 
   RelativeBias bias;
-  double sigma = 0.01;  // the angle-like scale (rad) before any fit: 1 km at 100 km
+  double sigma = kMaxScale;  // the angle-like scale (rad) before any fit: 1 km at 100 km
   size_t anchor_count = 0;
-  for (const auto& s : anchor_samples) anchor_count += s.size();
+  for (const auto& smp : anchor_samples) anchor_count += smp.size();
+  std::vector<const std::vector<Sample>*> anchor_ptrs;
+  for (const auto& smp : anchor_samples) anchor_ptrs.push_back(&smp);
   if (anchor_count >= 8) {
-    FitRelativeBias(plots, anchor_samples, sigma, &bias);
-    sigma = RobustSigma(anchor_samples, PositionsUnder(plots, ra, rb, bias), sigma);
+    FitThinned(plots, anchor_ptrs, sigma, &bias);
+    update(bias);
+    sigma = robust_sigma(anchor_ptrs, sigma);
   } else {
     // Coarse grid over B's azimuth offset.
     int best_n = -1;
@@ -352,7 +554,7 @@ PairResult AssociatePair(const std::vector<AssociationPlot>& plots, int ra, int 
     for (double az = -6.0; az <= 6.0 + 1e-9; az += 0.5) {
       RelativeBias h;
       h.b[kAzimuth] = DegToRad(az);
-      std::vector<std::vector<double>> cost;
+      std::vector<double> cost;
       const std::vector<int> row = assign(h, sigma, &cost);
       const auto [n, c] = count_and_cost(row, cost);
       if (n > best_n || (n == best_n && c < best_c)) {
@@ -365,48 +567,48 @@ PairResult AssociatePair(const std::vector<AssociationPlot>& plots, int ra, int 
   }
 
   std::vector<int> row, previous;
-  std::vector<std::vector<double>> cost;
+  std::vector<double> cost;
   for (int iteration = 1; iteration <= 30; ++iteration) {
     result.iterations = iteration;
     row = assign(bias, sigma, &cost);
-    std::vector<std::vector<Sample>> assigned = anchor_samples;
-    for (size_t i = 0; i < row.size(); ++i)
-      if (row[i] >= 0 && cost[i][static_cast<size_t>(row[i])] < 0) assigned.push_back(samples[i][static_cast<size_t>(row[i])]);
+    const std::vector<const std::vector<Sample>*> assigned = assigned_samples(row, cost);
     const double old_sigma = sigma;
-    FitRelativeBias(plots, assigned, sigma, &bias);
-    sigma = RobustSigma(assigned, PositionsUnder(plots, ra, rb, bias), sigma);
+    FitThinned(plots, assigned, sigma, &bias);
+    update(bias);
+    sigma = robust_sigma(assigned, sigma);
     if (row == previous && std::abs(sigma - old_sigma) < 0.01 * old_sigma) break;
     previous = row;
   }
   row = assign(bias, sigma, &cost);
   for (size_t i = 0; i < row.size(); ++i) {
     if (row[i] < 0) continue;
-    const size_t j = static_cast<size_t>(row[i]);
-    const double c = cost[i][j];
+    const int chosen = candidate_of(i, row[i]);
+    if (chosen < 0) continue;
+    const double c = cost[static_cast<size_t>(chosen)];
     if (!(c < 0)) continue;
     double next = 0.0;  // no association
-    for (size_t jj = 0; jj < tb.size(); ++jj)
-      if (jj != j) next = std::min(next, cost[i][jj]);
-    for (size_t ii = 0; ii < ta.size(); ++ii)
-      if (ii != i) next = std::min(next, cost[ii][j]);
+    for (const int k : of_row[i])
+      if (k != chosen) next = std::min(next, cost[static_cast<size_t>(k)]);
+    for (const int k : of_col[static_cast<size_t>(row[i])])
+      if (k != chosen) next = std::min(next, cost[static_cast<size_t>(k)]);
     const double margin = next - c;
     if (margin < kMinMargin) {
       ++result.ambiguous;
       continue;
     }
-    result.pairs.emplace_back(static_cast<int>(i), static_cast<int>(j));
+    result.pairs.emplace_back(static_cast<int>(i), row[i]);
     result.margins.push_back(margin);
   }
   return result;
 }
 
 // Mode 3/A split; returns the number of extra targets.
-long SplitMode3a(const std::vector<AssociationPlot>& plots, std::vector<std::string>* ids) {
+long SplitMode3a(const std::vector<AssociationPlot>& plots, const std::vector<Eigen::Vector3d>& x0,
+                 std::vector<std::string>* ids) {
   std::map<std::string, std::vector<size_t>> by_code;
   for (size_t k = 0; k < plots.size(); ++k)
     if ((*ids)[k].rfind("A:", 0) == 0) by_code[(*ids)[k]].push_back(k);
   long splits = 0;
-  const double zero[kNumBiases] = {0, 0, 0, 0, 0, 0, 0};
   for (const auto& [code, members] : by_code) {
     struct Group {
       Eigen::Vector3d last;
@@ -414,7 +616,7 @@ long SplitMode3a(const std::vector<AssociationPlot>& plots, std::vector<std::str
     };
     std::vector<Group> groups;
     for (const size_t k : members) {
-      const Eigen::Vector3d x = PlotEcef(plots[k], zero);
+      const Eigen::Vector3d& x = x0[k];
       int best = -1;
       double best_d = std::numeric_limits<double>::infinity();
       for (size_t g = 0; g < groups.size(); ++g) {
@@ -445,15 +647,36 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
   AssociationResult result;
   std::vector<std::string> ids(plots.size());
   for (size_t k = 0; k < plots.size(); ++k) ids[k] = plots[k].id;
-  result.mode3a_splits = SplitMode3a(plots, &ids);
+  // Every plot's ECEF under zero bias (the coarse gates).
+  std::vector<Eigen::Vector3d> x0(plots.size());
+  {
+    const double zero[kNumBiases] = {0, 0, 0, 0, 0, 0, 0};
+    for (size_t k = 0; k < plots.size(); ++k) x0[k] = PlotEcef(plots[k], zero);
+  }
+  result.mode3a_splits = SplitMode3a(plots, x0, &ids);
 
   // Tracks: per (radar, id).
+  std::vector<std::string> track_ids;  // per track, in order of first plot
+  std::vector<size_t> track_of_plot(plots.size());
   std::map<std::pair<int, std::string>, Track> tracks;
-  for (size_t k = 0; k < plots.size(); ++k) {
-    Track& t = tracks[{plots[k].radar, ids[k]}];
-    t.id = ids[k];
-    t.radar = plots[k].radar;
-    t.plots.push_back(static_cast<int>(k));
+  {
+    std::vector<std::unordered_map<std::string, size_t>> index_of(static_cast<size_t>(radar_count));
+    std::vector<Track> list;
+    for (size_t k = 0; k < plots.size(); ++k) {
+      const auto [it, fresh] = index_of[static_cast<size_t>(plots[k].radar)].emplace(ids[k], list.size());
+      if (fresh) {
+        list.emplace_back();
+        list.back().id = ids[k];
+        list.back().radar = plots[k].radar;
+        track_ids.push_back(ids[k]);
+      }
+      list[it->second].plots.push_back(static_cast<int>(k));
+      track_of_plot[k] = it->second;
+    }
+    for (Track& t : list) {
+      const std::pair<int, std::string> key(t.radar, t.id);
+      tracks.emplace(key, std::move(t));
+    }
   }
   for (auto& [key, t] : tracks) {
     std::stable_sort(t.plots.begin(), t.plots.end(), [&](int a, int b) {
@@ -491,7 +714,7 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
     for (int rb = ra + 1; rb < radar_count; ++rb) {
       std::vector<Track> ta, tb;
       std::map<std::string, const Track*> known_a;
-      std::vector<std::pair<Track, Track>> anchors;
+      std::vector<std::pair<const Track*, const Track*>> anchors;
       for (const auto& [key, t] : tracks) {
         if (t.radar == ra) (is_track_id(t) ? ta.push_back(t) : void(known_a[t.id] = &t));
       }
@@ -500,10 +723,10 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
         if (is_track_id(t)) {
           tb.push_back(t);
         } else if (known_a.count(t.id)) {
-          anchors.emplace_back(*known_a.at(t.id), t);
+          anchors.emplace_back(known_a.at(t.id), &t);
         }
       }
-      const PairResult pr = AssociatePair(plots, ra, rb, ta, tb, anchors);
+      const PairResult pr = AssociatePair(plots, x0, ra, rb, ta, tb, anchors);
       result.ambiguous_pairs += pr.ambiguous;
       result.iterations = std::max(result.iterations, pr.iterations);
       for (size_t k = 0; k < pr.pairs.size(); ++k) {
@@ -561,12 +784,20 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
     info[x] = t;
   }
   result.plot_ids.resize(plots.size());
+  std::vector<const std::string*> final_of_track(track_ids.size());
+  for (size_t t = 0; t < track_ids.size(); ++t) {
+    const auto it = final_of.find(track_ids[t]);
+    final_of_track[t] = it == final_of.end() ? &track_ids[t] : &it->second;
+  }
   std::set<std::string> listed;
+  std::vector<char> track_seen(track_ids.size(), 0);
   std::map<std::string, std::pair<double, std::string>> order_of;  // id -> (first plot time, smallest member)
   for (size_t k = 0; k < plots.size(); ++k) {
-    const auto it = final_of.find(ids[k]);
-    result.plot_ids[k] = it == final_of.end() ? ids[k] : it->second;
-    const std::string& id = result.plot_ids[k];
+    const std::string& id = *final_of_track[track_of_plot[k]];
+    result.plot_ids[k] = id;
+    // A target's first plot is the first plot of one of its tracks.
+    if (track_seen[track_of_plot[k]]) continue;
+    track_seen[track_of_plot[k]] = 1;
     if (!listed.insert(id).second) continue;
     order_of[id] = {plots[k].time_s, info.count(id) ? info.at(id).members.front() : id};
     if (info.count(id)) {

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <numeric>
+#include <unordered_map>
 #include <sstream>
 
 #include "geodesy/geodesy.h"
@@ -53,15 +54,19 @@ std::string Octal4(uint16_t code) {
   return buf;
 }
 
+// A record and where it was: capture `capture` (index in --asterix), its
+// frame `frame` (messages say "<file>: frame <n>", made only when needed).
 struct Record048 {
   Cat048Report r;
   int64_t frame_ns = 0;
-  std::string where;  // "<file>: frame <n>"
+  int capture = 0;
+  long frame = 0;
 };
 struct Record021 {
   Cat021Report r;
   int64_t frame_ns = 0;
-  std::string where;
+  int capture = 0;
+  long frame = 0;
 };
 
 }  // namespace
@@ -153,7 +158,8 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
   std::vector<Record021> cat021;
   std::map<std::string, long> records_by_category;
   long frames = 0, datagrams = 0;
-  for (const std::string& path : options.captures) {
+  for (size_t capture_index = 0; capture_index < options.captures.size(); ++capture_index) {
+    const std::string& path = options.captures[capture_index];
     const CaptureContents capture = ReadCapture(path);
     skipped.Merge(capture.skipped);
     frames += capture.frames;
@@ -163,8 +169,9 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
       const size_t n48 = contents.cat048.size(), n21 = contents.cat021.size();
       const std::string where = path + ": frame " + std::to_string(d.frame);
       DecodeAsterix(d.payload.data(), d.payload.size(), where, &contents);
-      for (size_t k = n48; k < contents.cat048.size(); ++k) cat048.push_back({contents.cat048[k], d.time_ns, where});
-      for (size_t k = n21; k < contents.cat021.size(); ++k) cat021.push_back({contents.cat021[k], d.time_ns, where});
+      const int c = static_cast<int>(capture_index);
+      for (size_t k = n48; k < contents.cat048.size(); ++k) cat048.push_back({contents.cat048[k], d.time_ns, c, d.frame});
+      for (size_t k = n21; k < contents.cat021.size(); ++k) cat021.push_back({contents.cat021[k], d.time_ns, c, d.frame});
       contents.cat048.clear();
       contents.cat021.clear();
     }
@@ -182,44 +189,49 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
     }
   }
 
-  // CAT048 -> plots.
-  struct Pending {
-    Plot plot;
-    AssociationPlot assoc;
+  // "<file>: frame <n>: byte <offset>: " of a record (for a skip's message).
+  const auto where_of = [&](int capture, long frame, size_t offset) {
+    return options.captures[static_cast<size_t>(capture)] + ": frame " + std::to_string(frame) + ": byte " +
+           std::to_string(offset) + ": ";
   };
-  std::vector<Pending> pending;
+
+  // CAT048 -> plots (and their identities before the association).
+  std::vector<Plot> kept;
+  std::vector<std::string> kept_id;
+  kept.reserve(cat048.size());
+  kept_id.reserve(cat048.size());
   long simulated = 0, elevation_clamped = 0;
   for (const Record048& rec : cat048) {
     const Cat048Report& r = rec.r;
-    const std::string at = rec.where + ": byte " + std::to_string(r.offset) + ": ";
+    const auto at_text = [&] { return where_of(rec.capture, rec.frame, r.offset); };
     if (!r.has_source) {
-      skipped.Add("cat048_no_source", at + "I048/010: absent");
+      skipped.Add("cat048_no_source", at_text() + "I048/010: absent");
       continue;
     }
     const auto source = radar_of_source.find({r.sac, r.sic});
     if (source == radar_of_source.end()) {
-      skipped.Add("cat048_unknown_source", at + "I048/010: SAC/SIC " + std::to_string(r.sac) + "/" +
+      skipped.Add("cat048_unknown_source", at_text() + "I048/010: SAC/SIC " + std::to_string(r.sac) + "/" +
                                                std::to_string(r.sic) + " is not in --radar");
       continue;
     }
     if (!r.has_time) {
-      skipped.Add("cat048_no_time", at + "I048/140: absent");
+      skipped.Add("cat048_no_time", at_text() + "I048/140: absent");
       continue;
     }
     if (r.has_descriptor && r.tst) {
-      skipped.Add("cat048_test_target", at + "I048/020: TST set (test target)");
+      skipped.Add("cat048_test_target", at_text() + "I048/020: TST set (test target)");
       continue;
     }
     if (!r.has_polar) {
-      skipped.Add("cat048_no_position", at + "I048/040: absent");
+      skipped.Add("cat048_no_position", at_text() + "I048/040: absent");
       continue;
     }
     if (!r.has_height) {
-      skipped.Add("cat048_no_height", at + "I048/110: absent (not a 3-D plot)");
+      skipped.Add("cat048_no_height", at_text() + "I048/110: absent (not a 3-D plot)");
       continue;
     }
     if (r.rho_256 == 0) {
-      skipped.Add("cat048_zero_range", at + "I048/040: RHO 0 (no elevation at zero range)");
+      skipped.Add("cat048_zero_range", at_text() + "I048/040: RHO 0 (no elevation at zero range)");
       continue;
     }
     const int radar = source->second;
@@ -231,7 +243,7 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
     } else if (r.has_track) {
       id = radar_ids[static_cast<size_t>(radar)] + ":T" + std::to_string(r.track);
     } else {
-      skipped.Add("cat048_no_identity", at + "I048/220, I048/070, I048/161: none");
+      skipped.Add("cat048_no_identity", at_text() + "I048/220, I048/070, I048/161: none");
       continue;
     }
     const double utc = UtcNearFrame(Cat048TimeOfDayS(r), rec.frame_ns);
@@ -239,7 +251,7 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
     if (!pose.position) {
       const bool gap = pose.position_status == NavStatus::kGap;
       skipped.Add(gap ? "plot_in_navigation_gap" : "plot_outside_navigation",
-                  at + "I048/140: " + FormatDouble(Cat048TimeOfDayS(r)) + " s of day is " +
+                  at_text() + "I048/140: " + FormatDouble(Cat048TimeOfDayS(r)) + " s of day is " +
                       (gap ? "in a gap longer than --max_nav_gap_s of " : "outside the GGA records of ") +
                       nav_path[static_cast<size_t>(radar)]);
       continue;
@@ -248,42 +260,38 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
     if (unstabilised && !pose.attitude) {
       const bool gap = pose.attitude_status == NavStatus::kGap;
       skipped.Add(gap ? "plot_in_attitude_gap" : "plot_outside_attitude",
-                  at + "I048/140: " + FormatDouble(Cat048TimeOfDayS(r)) + " s of day is " +
+                  at_text() + "I048/140: " + FormatDouble(Cat048TimeOfDayS(r)) + " s of day is " +
                       (gap ? "in a gap longer than --max_nav_gap_s of " : "outside the PASHR records of ") +
                       nav_path[static_cast<size_t>(radar)]);
       continue;
     }
     if (r.has_descriptor && r.sim) ++simulated;
-    Pending p;
-    p.plot.time_s = utc - epoch_utc_s;
-    p.plot.radar = radar;
-    p.plot.line = 0;
+    Plot plot;
+    plot.time_s = utc - epoch_utc_s;
+    plot.radar = radar;
+    plot.line = 0;
     const double range = Cat048RangeM(r);
     double s = SinElevationFromHeight(range, Cat048HeightM(r), pose.position->height_m, options.earth_radius_factor);
     if (s > 1.0 || s < -1.0) {
       ++elevation_clamped;
       s = s > 1.0 ? 1.0 : -1.0;
     }
-    p.plot.measured = {range, WrapTwoPi(DegToRad(Cat048AzimuthDeg(r))), std::asin(s)};
-    p.plot.radar_position = *pose.position;
+    plot.measured = {range, WrapTwoPi(DegToRad(Cat048AzimuthDeg(r))), std::asin(s)};
+    plot.radar_position = *pose.position;
     if (unstabilised) {
-      p.plot.attitude.stabilized = false;
-      p.plot.attitude.heading = DegToRad(pose.attitude->heading_deg);
-      p.plot.attitude.pitch = DegToRad(pose.attitude->pitch_deg);
-      p.plot.attitude.roll = DegToRad(pose.attitude->roll_deg);
+      plot.attitude.stabilized = false;
+      plot.attitude.heading = DegToRad(pose.attitude->heading_deg);
+      plot.attitude.pitch = DegToRad(pose.attitude->pitch_deg);
+      plot.attitude.roll = DegToRad(pose.attitude->roll_deg);
     }
-    p.assoc.radar = radar;
-    p.assoc.time_s = p.plot.time_s;
-    p.assoc.id = id;
-    p.assoc.measured = p.plot.measured;
-    p.assoc.attitude = p.plot.attitude;
-    p.assoc.radar_ecef = EcefFromGeodetic(p.plot.radar_position);
-    p.assoc.ecef_from_enu = EcefFromEnuRotation(p.plot.radar_position);
-    pending.push_back(std::move(p));
+    kept.push_back(plot);
+    kept_id.push_back(std::move(id));
   }
-  if (pending.empty()) {
+  const size_t cat048_read = cat048.size();
+  std::vector<Record048>().swap(cat048);
+  if (kept.empty()) {
     throw InputError("--asterix: no CAT048 plot of the --radar sources could be used (" +
-                     std::to_string(cat048.size()) + " CAT048 records read; see the skip reasons: " +
+                     std::to_string(cat048_read) + " CAT048 records read; see the skip reasons: " +
                      [&] {
                        std::string s;
                        for (const auto& [reason, n] : skipped.counts) {
@@ -293,22 +301,37 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
                        return s.empty() ? std::string("none") : s;
                      }() + ")");
   }
-  std::stable_sort(pending.begin(), pending.end(), [](const Pending& a, const Pending& b) {
-    return a.plot.time_s < b.plot.time_s || (a.plot.time_s == b.plot.time_s && a.plot.radar < b.plot.radar);
+  // In time order, then radar (stable: capture order within).
+  std::vector<size_t> order(kept.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return kept[a].time_s < kept[b].time_s || (kept[a].time_s == kept[b].time_s && kept[a].radar < kept[b].radar);
   });
 
   // Association.
-  std::vector<AssociationPlot> assoc;
-  assoc.reserve(pending.size());
-  for (const Pending& p : pending) assoc.push_back(p.assoc);
-  const AssociationResult association = AssociatePlots(assoc, static_cast<int>(n_radars), radar_ids);
+  std::vector<AssociationPlot> assoc(kept.size());
+  for (size_t k = 0; k < order.size(); ++k) {
+    const Plot& plot = kept[order[k]];
+    AssociationPlot& a = assoc[k];
+    a.radar = plot.radar;
+    a.time_s = plot.time_s;
+    a.id = std::move(kept_id[order[k]]);
+    a.measured = plot.measured;
+    a.attitude = plot.attitude;
+    a.radar_ecef = EcefFromGeodetic(plot.radar_position);
+    a.ecef_from_enu = EcefFromEnuRotation(plot.radar_position);
+  }
+  std::vector<std::string>().swap(kept_id);
+  AssociationResult association = AssociatePlots(assoc, static_cast<int>(n_radars), radar_ids);
+  std::vector<AssociationPlot>().swap(assoc);
 
   ImportedSortie out;
   out.plots.radar_ids = radar_ids;
-  std::map<std::string, int> target_index;
+  std::unordered_map<std::string, int> target_index;
   std::vector<std::map<int, long>> plots_per_radar;
-  for (size_t k = 0; k < pending.size(); ++k) {
-    Plot plot = pending[k].plot;
+  out.plots.plots.reserve(kept.size());
+  for (size_t k = 0; k < order.size(); ++k) {
+    Plot plot = kept[order[k]];
     const std::string& id = association.plot_ids[k];
     auto it = target_index.find(id);
     if (it == target_index.end()) {
@@ -320,6 +343,8 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
     ++plots_per_radar[static_cast<size_t>(it->second)][plot.radar];
     out.plots.plots.push_back(plot);
   }
+  std::vector<Plot>().swap(kept);
+  std::vector<std::string>().swap(association.plot_ids);
   // Radars without a plot are not in the log (a plot log names its radars by their plots).
   {
     std::vector<int> new_index(n_radars, -1);
@@ -343,7 +368,7 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
   long adsb_kept = 0;
   for (const Record021& rec : cat021) {
     const Cat021Report& r = rec.r;
-    const std::string at = rec.where + ": byte " + std::to_string(r.offset) + ": ";
+    const std::string at = where_of(rec.capture, rec.frame, r.offset);
     if (!r.has_address) {
       skipped.Add("adsb_no_address", at + "I021/080: absent");
       continue;
@@ -479,8 +504,8 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
   return out;
 }
 
-void RunImportRecording(const ImportOptions& options, std::ostream& summary) {
-  const ImportedSortie sortie = ImportRecording(options);
+ImportedSortie RunImportRecording(const ImportOptions& options, std::ostream& summary) {
+  ImportedSortie sortie = ImportRecording(options);
   EnsureDirectory(options.out_dir);
   const std::string plots_path = (fs::path(options.out_dir) / "plots.csv").string();
   const std::string reference_path = (fs::path(options.out_dir) / "reference.csv").string();
@@ -503,6 +528,7 @@ void RunImportRecording(const ImportOptions& options, std::ostream& summary) {
     summary << "  skipped " << n.get<long>() << " " << reason << " (first: " << j["skipped_first"][reason].get<std::string>()
             << ")\n";
   }
+  return sortie;
 }
 
 }  // namespace radreg

@@ -79,8 +79,9 @@ struct ImportedSortie {
 ImportedSortie ImportRecording(const ImportOptions& options);
 
 // ImportRecording, then writes DIR/plots.csv, DIR/reference.csv (when
-// reports were kept) and DIR/import.json; prints a short summary.
-void RunImportRecording(const ImportOptions& options, std::ostream& summary);
+// reports were kept) and DIR/import.json; prints a short summary; returns
+// what it wrote.
+ImportedSortie RunImportRecording(const ImportOptions& options, std::ostream& summary);
 
 // "R1=a.nmea,R2=b.nmea" -> pairs; InputError "--nav: ..." for a malformed
 // entry or a radar named twice.
