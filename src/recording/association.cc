@@ -40,6 +40,7 @@
 #include "recording/association.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -73,11 +74,13 @@ constexpr double kEnvelopeM = 5000.0;
 constexpr double kMaxScale = 0.01;       // rad: the angle-like scale before any fit, and its cap
 constexpr double kTimeBinS = 30.0;       // the time buckets of the coarse gate
 
-// The fit of the relative bias needs no more than a few thousand samples:
-// a pair's samples beyond kFitSamplesPerPair (or the share of
-// kFitSamples) are thinned, evenly over the pair's overlap.
+// The fit of the relative bias (17 parameters) needs no more than a few
+// thousand samples: a pair's samples beyond kFitSamplesPerPair, or beyond
+// its share of kFitSamples (at least kFitSamplesMin), are thinned, evenly
+// over the pair's overlap. The robust scale and the costs use them all.
 constexpr size_t kFitSamplesPerPair = 100;
-constexpr size_t kFitSamples = 6000;
+constexpr size_t kFitSamples = 3000;
+constexpr size_t kFitSamplesMin = 3;
 
 template <typename T>
 Vec3<T> PlotEcef(const AssociationPlot& p, const T* bias) {
@@ -85,11 +88,22 @@ Vec3<T> PlotEcef(const AssociationPlot& p, const T* bias) {
   return EcefFromEnu(p.radar_ecef, p.ecef_from_enu, EnuFromMeasurementRotation(m, bias, p.attitude));
 }
 
+// Seconds since *clock, which is reset (for the --v=1 timings).
+double Seconds(std::chrono::steady_clock::time_point* clock) {
+  const auto now = std::chrono::steady_clock::now();
+  const double s = std::chrono::duration<double>(now - *clock).count();
+  *clock = now;
+  return s;
+}
+
 struct Track {
   std::string id;
   int radar = 0;
   std::vector<int> plots;  // indices, in time order
   double max_gap_s = 0.0;
+  // Per plot, contiguous (the alignment reads them for every partner):
+  std::vector<double> times, ranges;
+  std::vector<Eigen::Vector3d> x0;  // ECEF under zero bias
 };
 
 // The relative bias of radar B against A.
@@ -110,36 +124,43 @@ constexpr double kFloorM = 10.0;  // range-independent part of a difference's st
 // Variance of one difference: angle-like scale s (rad) at both ranges plus the floor.
 double Variance(const Sample& s, double scale) { return scale * scale * s.range2 + kFloorM * kFloorM; }
 
-// Time alignment of b's plots on a's.
-std::vector<Sample> Align(const Track& a, const Track& b, const std::vector<AssociationPlot>& plots) {
-  std::vector<Sample> out;
-  // Tracks that do not overlap in time have nothing to align (the common
-  // case in a long recording: O(1) instead of a pass over both).
-  const auto time_of = [&](int k) { return plots[static_cast<size_t>(k)].time_s; };
-  if (a.plots.size() < 2 || b.plots.empty() || time_of(b.plots.back()) < time_of(a.plots.front()) ||
-      time_of(b.plots.front()) > time_of(a.plots.back())) {
-    return out;
-  }
-  size_t k = 0;
-  for (const int pb : b.plots) {
-    const double t = plots[static_cast<size_t>(pb)].time_s;
-    while (k + 1 < a.plots.size() && plots[static_cast<size_t>(a.plots[k + 1])].time_s < t) ++k;
-    if (k + 1 >= a.plots.size()) break;
-    const double t0 = plots[static_cast<size_t>(a.plots[k])].time_s;
-    const double t1 = plots[static_cast<size_t>(a.plots[k + 1])].time_s;
-    if (t < t0 || t > t1 || t1 - t0 > a.max_gap_s || t1 <= t0) continue;
-    const double ra = plots[static_cast<size_t>(a.plots[k])].measured.range;
-    const double rb = plots[static_cast<size_t>(pb)].measured.range;
-    out.push_back({pb, a.plots[k], a.plots[k + 1], (t - t0) / (t1 - t0), ra * ra + rb * rb});
-  }
-  return out;
-}
-
 // The widest distance (m) at which b's plot may lie from a's aligned
 // position and still be inside the gate under some bias within the envelope.
 double EnvelopeDistance(double range_a, double range_b) {
   return kEnvelopeRad * (range_a + range_b) + kEnvelopeM +
          std::sqrt(kGate * (kMaxScale * kMaxScale * (range_a * range_a + range_b * range_b) + kFloorM * kFloorM));
+}
+
+// Time alignment of b's plots on a's. With `inside`, also counts the
+// samples whose zero-bias difference is within the envelope distance.
+std::vector<Sample> Align(const Track& a, const Track& b, int* inside = nullptr) {
+  std::vector<Sample> out;
+  if (inside) *inside = 0;
+  // Tracks that do not overlap in time have nothing to align (the common
+  // case in a long recording: O(1) instead of a pass over both).
+  if (a.plots.size() < 2 || b.plots.empty() || b.times.back() < a.times.front() || b.times.front() > a.times.back()) {
+    return out;
+  }
+  // Start at a's plot just before b's first (binary search: a long track
+  // is not walked from its beginning for every partner).
+  size_t k = static_cast<size_t>(std::lower_bound(a.times.begin(), a.times.end(), b.times.front()) - a.times.begin());
+  k = k > 0 ? k - 1 : 0;
+  const double a_end = a.times.back();
+  for (size_t m = 0; m < b.plots.size(); ++m) {
+    const double t = b.times[m];
+    if (t > a_end) break;
+    while (k + 1 < a.plots.size() && a.times[k + 1] < t) ++k;
+    if (k + 1 >= a.plots.size()) break;
+    const double t0 = a.times[k], t1 = a.times[k + 1];
+    if (t < t0 || t > t1 || t1 - t0 > a.max_gap_s || t1 <= t0) continue;
+    const double ra = a.ranges[k], rb = b.ranges[m], w = (t - t0) / (t1 - t0);
+    out.push_back({b.plots[m], a.plots[k], a.plots[k + 1], w, ra * ra + rb * rb});
+    if (inside) {
+      const double d = (b.x0[m] - ((1.0 - w) * a.x0[k] + w * a.x0[k + 1])).norm();
+      *inside += d <= EnvelopeDistance(std::max(ra, a.ranges[k + 1]), rb);
+    }
+  }
+  return out;
 }
 
 struct Positions {  // every plot's ECEF under the current estimate
@@ -326,20 +347,21 @@ struct Candidate {
 // A pair left out has cost 0 under every bias within the envelope: it is
 // what the full cost matrix had there.
 std::vector<Candidate> CandidatePairs(const std::vector<AssociationPlot>& plots,
-                                      const std::vector<Eigen::Vector3d>& x0, const std::vector<Track>& ta,
-                                      const std::vector<Track>& tb) {
-  struct Entry {
-    int track, plot;
+                                      const std::vector<const Track*>& ta, const std::vector<const Track*>& tb) {
+  struct Entry {  // a track's first plot in a bucket: its zero-bias position and range
+    int track;
+    Eigen::Vector3d x;
+    double range;
   };
-  const auto bin_of = [&](int k) {
-    return static_cast<long>(std::floor(plots[static_cast<size_t>(k)].time_s / kTimeBinS));
-  };
+  (void)plots;
+  const auto bin_of = [](double t) { return static_cast<long>(std::floor(t / kTimeBinS)); };
   std::map<long, std::vector<Entry>> bins_b;
   for (size_t j = 0; j < tb.size(); ++j) {
     long last = std::numeric_limits<long>::min();
-    for (const int k : tb[j].plots) {
-      const long bin = bin_of(k);
-      if (bin != last) bins_b[bin].push_back({static_cast<int>(j), k});
+    const Track& t = *tb[j];
+    for (size_t m = 0; m < t.plots.size(); ++m) {
+      const long bin = bin_of(t.times[m]);
+      if (bin != last) bins_b[bin].push_back({static_cast<int>(j), t.x0[m], t.ranges[m]});
       last = bin;
     }
   }
@@ -350,35 +372,28 @@ std::vector<Candidate> CandidatePairs(const std::vector<AssociationPlot>& plots,
   for (size_t i = 0; i < ta.size(); ++i) {
     partners.clear();
     long last = std::numeric_limits<long>::min();
-    for (const int ka : ta[i].plots) {
-      const long bin = bin_of(ka);
+    const Track& t = *ta[i];
+    for (size_t m = 0; m < t.plots.size(); ++m) {
+      const long bin = bin_of(t.times[m]);
       if (bin == last) continue;
       last = bin;
       const auto it = bins_b.find(bin);
       if (it == bins_b.end()) continue;
-      const AssociationPlot& pa = plots[static_cast<size_t>(ka)];
+      const double range_a = t.ranges[m];
+      const Eigen::Vector3d& xa = t.x0[m];
       for (const Entry& e : it->second) {
         if (seen[static_cast<size_t>(e.track)] == static_cast<int>(i)) continue;
-        const AssociationPlot& pb = plots[static_cast<size_t>(e.plot)];
-        const double reach =
-            EnvelopeDistance(pa.measured.range + drift, pb.measured.range + drift) + drift;
-        if ((x0[static_cast<size_t>(ka)] - x0[static_cast<size_t>(e.plot)]).squaredNorm() > reach * reach) continue;
+        const double reach = EnvelopeDistance(range_a + drift, e.range + drift) + drift;
+        if ((xa - e.x).squaredNorm() > reach * reach) continue;
         seen[static_cast<size_t>(e.track)] = static_cast<int>(i);
         partners.push_back(e.track);
       }
     }
     std::sort(partners.begin(), partners.end());
     for (const int j : partners) {
-      std::vector<Sample> samples = Align(ta[i], tb[static_cast<size_t>(j)], plots);
-      if (static_cast<int>(samples.size()) < kMinSamples) continue;
       int inside = 0;
-      for (const Sample& smp : samples) {
-        const size_t b = static_cast<size_t>(smp.pb), a0 = static_cast<size_t>(smp.pa0),
-                     a1 = static_cast<size_t>(smp.pa1);
-        const double d = (x0[b] - ((1.0 - smp.w) * x0[a0] + smp.w * x0[a1])).norm();
-        inside += d <= EnvelopeDistance(std::max(plots[a0].measured.range, plots[a1].measured.range),
-                                        plots[b].measured.range);
-      }
+      std::vector<Sample> samples = Align(*ta[i], *tb[static_cast<size_t>(j)], &inside);
+      if (static_cast<int>(samples.size()) < kMinSamples) continue;
       if (inside < kMinInGate * static_cast<double>(samples.size())) continue;
       out.push_back({static_cast<int>(i), j, std::move(samples)});
     }
@@ -398,7 +413,7 @@ std::vector<Sample> Thinned(const std::vector<Sample>& samples, size_t cap) {
 void FitThinned(const std::vector<AssociationPlot>& plots, const std::vector<const std::vector<Sample>*>& assigned,
                 double scale, RelativeBias* bias) {
   const size_t cap =
-      std::max<size_t>(10, std::min(kFitSamplesPerPair, kFitSamples / std::max<size_t>(1, assigned.size())));
+      std::max(kFitSamplesMin, std::min(kFitSamplesPerPair, kFitSamples / std::max<size_t>(1, assigned.size())));
   std::vector<std::vector<Sample>> thinned;
   thinned.reserve(assigned.size());
   for (const std::vector<Sample>* s : assigned) thinned.push_back(Thinned(*s, cap));
@@ -408,14 +423,21 @@ void FitThinned(const std::vector<AssociationPlot>& plots, const std::vector<con
 // Associates the tracks of radars ra and rb; `anchors` are pairs of tracks
 // known to be one target (S:/A: ids both radars saw). `x0`: every plot's
 // ECEF under zero bias.
-PairResult AssociatePair(const std::vector<AssociationPlot>& plots, const std::vector<Eigen::Vector3d>& x0, int ra,
-                         int rb, const std::vector<Track>& ta, const std::vector<Track>& tb,
+PairResult AssociatePair(const std::vector<AssociationPlot>& plots, int ra, int rb,
+                         const std::vector<const Track*>& ta, const std::vector<const Track*>& tb,
                          const std::vector<std::pair<const Track*, const Track*>>& anchors) {
   PairResult result;
   if (ta.empty() || tb.empty()) return result;
-  const std::vector<Candidate> candidates = CandidatePairs(plots, x0, ta, tb);
+  std::chrono::steady_clock::time_point clock = std::chrono::steady_clock::now();
+  const std::vector<Candidate> candidates = CandidatePairs(plots, ta, tb);
+  if (VLOG_IS_ON(1)) {
+    size_t n = 0;
+    for (const Candidate& c : candidates) n += c.samples.size();
+    VLOG(1) << "association: " << candidates.size() << " candidate pairs, " << n << " samples, " << Seconds(&clock)
+            << " s";
+  }
   std::vector<std::vector<Sample>> anchor_samples;
-  for (const auto& [a, b] : anchors) anchor_samples.push_back(Align(*a, *b, plots));
+  for (const auto& [a, b] : anchors) anchor_samples.push_back(Align(*a, *b));
 
   // The plots whose positions the costs and the fit need.
   std::vector<int> needed;
@@ -432,7 +454,16 @@ PairResult AssociatePair(const std::vector<AssociationPlot>& plots, const std::v
   }
   Positions pos;
   pos.x.resize(plots.size());
+  RelativeBias at;  // the bias pos.x is for (none yet)
+  bool fresh = false;
   const auto update = [&](const RelativeBias& bias) {
+    if (fresh && std::equal(std::begin(bias.a), std::end(bias.a), std::begin(at.a)) &&
+        std::equal(std::begin(bias.b), std::end(bias.b), std::begin(at.b)) &&
+        std::equal(std::begin(bias.shift), std::end(bias.shift), std::begin(at.shift))) {
+      return;
+    }
+    at = bias;
+    fresh = true;
     const Eigen::Vector3d shift(bias.shift[0], bias.shift[1], bias.shift[2]);
     for (const int k : needed) {
       const AssociationPlot& p = plots[static_cast<size_t>(k)];
@@ -579,6 +610,7 @@ PairResult AssociatePair(const std::vector<AssociationPlot>& plots, const std::v
     if (row == previous && std::abs(sigma - old_sigma) < 0.01 * old_sigma) break;
     previous = row;
   }
+  VLOG(1) << "association: " << result.iterations << " rounds of assignment and fit " << Seconds(&clock) << " s";
   row = assign(bias, sigma, &cost);
   for (size_t i = 0; i < row.size(); ++i) {
     if (row[i] < 0) continue;
@@ -647,13 +679,16 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
   AssociationResult result;
   std::vector<std::string> ids(plots.size());
   for (size_t k = 0; k < plots.size(); ++k) ids[k] = plots[k].id;
+  std::chrono::steady_clock::time_point clock = std::chrono::steady_clock::now();
   // Every plot's ECEF under zero bias (the coarse gates).
   std::vector<Eigen::Vector3d> x0(plots.size());
   {
     const double zero[kNumBiases] = {0, 0, 0, 0, 0, 0, 0};
     for (size_t k = 0; k < plots.size(); ++k) x0[k] = PlotEcef(plots[k], zero);
   }
+  VLOG(1) << "association: zero-bias positions " << Seconds(&clock) << " s";
   result.mode3a_splits = SplitMode3a(plots, x0, &ids);
+  VLOG(1) << "association: Mode 3/A split " << Seconds(&clock) << " s";
 
   // Tracks: per (radar, id).
   std::vector<std::string> track_ids;  // per track, in order of first plot
@@ -691,6 +726,11 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
       median = dt[dt.size() / 2];
     }
     t.max_gap_s = std::max(3.0 * median, 1e-3);
+    for (const int k : t.plots) {
+      t.times.push_back(plots[static_cast<size_t>(k)].time_s);
+      t.ranges.push_back(plots[static_cast<size_t>(k)].measured.range);
+      t.x0.push_back(x0[static_cast<size_t>(k)]);
+    }
   }
   const auto is_track_id = [&](const Track& t) {
     const std::string prefix = radar_ids[static_cast<size_t>(t.radar)] + ":T";
@@ -712,26 +752,31 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
   }
   for (int ra = 0; ra < radar_count; ++ra) {
     for (int rb = ra + 1; rb < radar_count; ++rb) {
-      std::vector<Track> ta, tb;
+      std::vector<const Track*> ta, tb;
       std::map<std::string, const Track*> known_a;
       std::vector<std::pair<const Track*, const Track*>> anchors;
       for (const auto& [key, t] : tracks) {
-        if (t.radar == ra) (is_track_id(t) ? ta.push_back(t) : void(known_a[t.id] = &t));
+        if (t.radar == ra) (is_track_id(t) ? ta.push_back(&t) : void(known_a[t.id] = &t));
       }
       for (const auto& [key, t] : tracks) {
         if (t.radar != rb) continue;
         if (is_track_id(t)) {
-          tb.push_back(t);
+          tb.push_back(&t);
         } else if (known_a.count(t.id)) {
           anchors.emplace_back(known_a.at(t.id), &t);
         }
       }
-      const PairResult pr = AssociatePair(plots, x0, ra, rb, ta, tb, anchors);
+      VLOG(1) << "association: tracks of " << radar_ids[static_cast<size_t>(ra)] << " and "
+              << radar_ids[static_cast<size_t>(rb)] << " " << Seconds(&clock) << " s";
+      const PairResult pr = AssociatePair(plots, ra, rb, ta, tb, anchors);
+      VLOG(1) << "association: " << radar_ids[static_cast<size_t>(ra)] << "-" << radar_ids[static_cast<size_t>(rb)]
+              << ": " << ta.size() << " x " << tb.size() << " tracks, " << anchors.size() << " anchors, "
+              << pr.pairs.size() << " pairs, " << pr.iterations << " iterations, " << Seconds(&clock) << " s";
       result.ambiguous_pairs += pr.ambiguous;
       result.iterations = std::max(result.iterations, pr.iterations);
       for (size_t k = 0; k < pr.pairs.size(); ++k) {
-        const std::string x = find(ta[static_cast<size_t>(pr.pairs[k].first)].id);
-        const std::string y = find(tb[static_cast<size_t>(pr.pairs[k].second)].id);
+        const std::string x = find(ta[static_cast<size_t>(pr.pairs[k].first)]->id);
+        const std::string y = find(tb[static_cast<size_t>(pr.pairs[k].second)]->id);
         if (x == y) continue;
         std::set<int> both = radars_of[x];
         bool conflict = false;

@@ -1,6 +1,9 @@
 #include "recording/import.h"
 
+#include <glog/logging.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -27,6 +30,19 @@ namespace fs = std::filesystem;
 using ordered_json = nlohmann::ordered_json;
 
 constexpr double kSecondsPerDay = 86400.0;
+
+// Wall time of the import's phases, logged at --v=1.
+class PhaseClock {
+ public:
+  void Lap(const char* phase) {
+    const auto now = std::chrono::steady_clock::now();
+    VLOG(1) << "import: " << phase << " " << std::chrono::duration<double>(now - last_).count() << " s";
+    last_ = now;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
 
 // EPU (m) by NACp and VEPU (m) by GVA (SPEC §7, DO-260B); 0: unusable.
 double EpuOfNacp(int nacp) {
@@ -137,6 +153,7 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
     if (nav_path[i].empty()) throw InputError("--nav: radar " + radar_ids[i] + " has no navigation file");
   }
 
+  PhaseClock clock;
   SkipCounts skipped;
   std::vector<NavTrack> nav(n_radars);
   NmeaOptions nmea_options;
@@ -153,6 +170,7 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
   }
   const double epoch_utc_s = static_cast<double>(epoch_day) * kSecondsPerDay;
 
+  clock.Lap("navigation read");
   // Captures.
   std::vector<Record048> cat048;
   std::vector<Record021> cat021;
@@ -189,6 +207,7 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
     }
   }
 
+  clock.Lap("captures read and decoded");
   // "<file>: frame <n>: byte <offset>: " of a record (for a skip's message).
   const auto where_of = [&](int capture, long frame, size_t offset) {
     return options.captures[static_cast<size_t>(capture)] + ": frame " + std::to_string(frame) + ": byte " +
@@ -301,6 +320,7 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
                        return s.empty() ? std::string("none") : s;
                      }() + ")");
   }
+  clock.Lap("plots converted");
   // In time order, then radar (stable: capture order within).
   std::vector<size_t> order(kept.size());
   std::iota(order.begin(), order.end(), size_t{0});
@@ -309,10 +329,11 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
   });
 
   // Association.
-  std::vector<AssociationPlot> assoc(kept.size());
+  std::vector<AssociationPlot> assoc;
+  assoc.reserve(kept.size());
   for (size_t k = 0; k < order.size(); ++k) {
     const Plot& plot = kept[order[k]];
-    AssociationPlot& a = assoc[k];
+    AssociationPlot& a = assoc.emplace_back();
     a.radar = plot.radar;
     a.time_s = plot.time_s;
     a.id = std::move(kept_id[order[k]]);
@@ -324,6 +345,7 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
   std::vector<std::string>().swap(kept_id);
   AssociationResult association = AssociatePlots(assoc, static_cast<int>(n_radars), radar_ids);
   std::vector<AssociationPlot>().swap(assoc);
+  clock.Lap("association");
 
   ImportedSortie out;
   out.plots.radar_ids = radar_ids;
@@ -434,6 +456,7 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
   std::stable_sort(out.reference.reports.begin(), out.reference.reports.end(),
                    [](const ReferenceReport& a, const ReferenceReport& b) { return a.time_s < b.time_s; });
 
+  clock.Lap("plot log and reference reports");
   // import.json.
   ordered_json& j = out.summary;
   ordered_json inputs;
