@@ -634,40 +634,123 @@ PairResult AssociatePair(const std::vector<AssociationPlot>& plots, int ra, int 
   return result;
 }
 
-// Mode 3/A split; returns the number of extra targets.
+// Mode 3/A split (see association.h). Returns the number of extra targets;
+// the ids of the aircraft whose radars could not be told apart go to
+// *loose (they are then associated as radar tracks).
 long SplitMode3a(const std::vector<AssociationPlot>& plots, const std::vector<Eigen::Vector3d>& x0,
-                 std::vector<std::string>* ids) {
+                 std::vector<std::string>* ids, std::set<std::string>* loose) {
   std::map<std::string, std::vector<size_t>> by_code;
   for (size_t k = 0; k < plots.size(); ++k)
     if ((*ids)[k].rfind("A:", 0) == 0) by_code[(*ids)[k]].push_back(k);
   long splits = 0;
   for (const auto& [code, members] : by_code) {
+    // 1. Per radar: a plot continues the group of its radar with its track
+    //    number (I048/161; or none) whose last plot is nearest, within
+    //    kMode3aGateM + kMaxSpeedMps * dt and kMode3aMaxGapS; else it starts
+    //    a new group. Two track numbers of one radar are two aircraft.
     struct Group {
+      int radar, track;
       Eigen::Vector3d last;
-      double last_t;
+      double first_t, last_t;
+      std::vector<size_t> plots;  // in time order
+      int aircraft = -1;
     };
     std::vector<Group> groups;
     for (const size_t k : members) {
-      const Eigen::Vector3d& x = x0[k];
+      const AssociationPlot& p = plots[k];
       int best = -1;
       double best_d = std::numeric_limits<double>::infinity();
       for (size_t g = 0; g < groups.size(); ++g) {
-        const double d = (x - groups[g].last).norm();
-        const double gate = kMode3aGateM + kMaxSpeedMps * std::abs(plots[k].time_s - groups[g].last_t);
-        if (d <= gate && d < best_d) {
+        const Group& q = groups[g];
+        if (q.radar != p.radar || q.track != p.track || p.time_s - q.last_t > kMode3aMaxGapS) continue;
+        const double d = (x0[k] - q.last).norm();
+        if (d <= kMode3aGateM + kMaxSpeedMps * std::abs(p.time_s - q.last_t) && d < best_d) {
           best = static_cast<int>(g);
           best_d = d;
         }
       }
       if (best < 0) {
-        groups.push_back({x, plots[k].time_s});
+        groups.push_back({p.radar, p.track, x0[k], p.time_s, p.time_s, {}, -1});
         best = static_cast<int>(groups.size()) - 1;
-      } else {
-        groups[static_cast<size_t>(best)] = {x, plots[k].time_s};
       }
-      if (best > 0) (*ids)[k] = code + "." + std::to_string(best + 1);
+      Group& q = groups[static_cast<size_t>(best)];
+      q.last = x0[k];
+      q.last_t = p.time_s;
+      q.plots.push_back(k);
     }
-    splits += static_cast<long>(groups.size()) - 1;
+    // 2. Across radars, in order of first plot: a group joins the aircraft
+    //    that has no group of its radar at the same time and a group of
+    //    another radar at the same time within the bias envelope (the
+    //    track-to-track association's: most of the time-aligned plots
+    //    within kEnvelopeRad * (rho_a + rho_b) + kEnvelopeM + the flight
+    //    between them); with no such aircraft it is a new one; with several
+    //    (aircraft closer than the biases can tell apart) it is a new one,
+    //    and it and the single-radar candidates are left to the
+    //    track-to-track association (*loose): never merged by a guess.
+    const auto overlap = [](const Group& a, const Group& b) {
+      return a.first_t <= b.last_t && b.first_t <= a.last_t;
+    };
+    const auto near = [&](const Group& a, const Group& b) {
+      int checked = 0, inside = 0;
+      size_t m = 0;
+      for (const size_t k : a.plots) {
+        const double t = plots[k].time_s;
+        while (m + 1 < b.plots.size() && plots[b.plots[m + 1]].time_s <= t) ++m;
+        size_t best = m;
+        if (m + 1 < b.plots.size() &&
+            std::abs(plots[b.plots[m + 1]].time_s - t) < std::abs(plots[b.plots[m]].time_s - t)) {
+          best = m + 1;
+        }
+        const size_t kb = b.plots[best];
+        const double dt = std::abs(plots[kb].time_s - t);
+        if (dt > kTimeBinS) continue;
+        ++checked;
+        inside += (x0[k] - x0[kb]).norm() <=
+                  kEnvelopeRad * (plots[k].measured.range + plots[kb].measured.range) + kEnvelopeM + kMaxSpeedMps * dt;
+      }
+      return checked > 0 && inside >= kMinInGate * checked;
+    };
+    std::vector<std::vector<int>> aircraft;  // group indices
+    std::vector<char> aircraft_loose;
+    std::vector<size_t> order(groups.size());
+    std::iota(order.begin(), order.end(), size_t{0});
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return groups[a].first_t < groups[b].first_t; });
+    for (const size_t g : order) {
+      std::vector<int> compatible;
+      for (size_t c = 0; c < aircraft.size(); ++c) {
+        bool same_radar_at_once = false, seen_near = false;
+        for (const int h : aircraft[c]) {
+          const Group& q = groups[static_cast<size_t>(h)];
+          if (!overlap(groups[g], q)) continue;
+          if (q.radar == groups[g].radar) same_radar_at_once = true;
+          else if (near(groups[g], q)) seen_near = true;
+        }
+        if (!same_radar_at_once && seen_near) compatible.push_back(static_cast<int>(c));
+      }
+      if (compatible.size() == 1 && !aircraft_loose[static_cast<size_t>(compatible[0])]) {
+        aircraft[static_cast<size_t>(compatible[0])].push_back(static_cast<int>(g));
+        groups[g].aircraft = compatible[0];
+        continue;
+      }
+      groups[g].aircraft = static_cast<int>(aircraft.size());
+      aircraft.push_back({static_cast<int>(g)});
+      aircraft_loose.push_back(!compatible.empty());
+      for (const int c : compatible) {
+        std::set<int> radars;
+        for (const int h : aircraft[static_cast<size_t>(c)]) radars.insert(groups[static_cast<size_t>(h)].radar);
+        if (radars.size() == 1) aircraft_loose[static_cast<size_t>(c)] = 1;
+      }
+    }
+    // Names in order of first plot (aircraft were made in that order).
+    for (size_t c = 0; c < aircraft.size(); ++c) {
+      const std::string name = c == 0 ? code : code + "." + std::to_string(c + 1);
+      if (aircraft_loose[c]) loose->insert(name);
+      if (c == 0) continue;
+      for (const int h : aircraft[c])
+        for (const size_t k : groups[static_cast<size_t>(h)].plots) (*ids)[k] = name;
+    }
+    splits += static_cast<long>(aircraft.size()) - 1;
   }
   return splits;
 }
@@ -687,7 +770,9 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
     for (size_t k = 0; k < plots.size(); ++k) x0[k] = PlotEcef(plots[k], zero);
   }
   VLOG(1) << "association: zero-bias positions " << Seconds(&clock) << " s";
-  result.mode3a_splits = SplitMode3a(plots, x0, &ids);
+  std::set<std::string> loose;  // Mode 3/A aircraft associated as radar tracks
+  result.mode3a_splits = SplitMode3a(plots, x0, &ids, &loose);
+  result.mode3a_unresolved = static_cast<long>(loose.size());
   VLOG(1) << "association: Mode 3/A split " << Seconds(&clock) << " s";
 
   // Tracks: per (radar, id).
@@ -734,7 +819,7 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
   }
   const auto is_track_id = [&](const Track& t) {
     const std::string prefix = radar_ids[static_cast<size_t>(t.radar)] + ":T";
-    return t.id.rfind(prefix, 0) == 0;
+    return t.id.rfind(prefix, 0) == 0 || loose.count(t.id) != 0;
   };
 
   // Union-find over track ids (radar-qualified names).

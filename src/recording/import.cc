@@ -217,6 +217,7 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
   // CAT048 -> plots (and their identities before the association).
   std::vector<Plot> kept;
   std::vector<std::string> kept_id;
+  std::vector<int> kept_track;  // I048/161, -1 when absent
   kept.reserve(cat048.size());
   kept_id.reserve(cat048.size());
   long simulated = 0, elevation_clamped = 0;
@@ -305,6 +306,7 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
     }
     kept.push_back(plot);
     kept_id.push_back(std::move(id));
+    kept_track.push_back(r.has_track ? static_cast<int>(r.track) : -1);
   }
   const size_t cat048_read = cat048.size();
   std::vector<Record048>().swap(cat048);
@@ -337,6 +339,7 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
     a.radar = plot.radar;
     a.time_s = plot.time_s;
     a.id = std::move(kept_id[order[k]]);
+    a.track = kept_track[order[k]];
     a.measured = plot.measured;
     a.attitude = plot.attitude;
     a.radar_ecef = EcefFromGeodetic(plot.radar_position);
@@ -501,6 +504,7 @@ ImportedSortie ImportRecording(const ImportOptions& options) {
   j["counted"] = {{"simulated", simulated},
                   {"elevation_clamped", elevation_clamped},
                   {"mode_3a_splits", association.mode3a_splits},
+                  {"mode_3a_unresolved", association.mode3a_unresolved},
                   {"ambiguous_track_pairs", association.ambiguous_pairs},
                   {"conflicting_merges", association.conflicting_merges}};
   j["plots"] = static_cast<long>(out.plots.plots.size());

@@ -482,6 +482,63 @@ TEST(ImportAssociation, OneCodeWornByTwoAircraftIsSplitInOrderOfFirstPlot) {
   EXPECT_EQ(*aircraft_of["A:0452"].begin(), first_aircraft);
 }
 
+// Two aircraft 4 km apart flying side by side, both squawking 0452, on
+// both radars, each radar tracking them under two track numbers (as a
+// radar's tracker does): closer than the 10 km split gate and than the
+// radars' biases move their plots (chen2012: 2 deg of azimuth plus 1 deg of
+// yaw and 2 deg of elevation on each: some 4 km at 70 km). They are two
+// targets, each one aircraft with both radars' plots, and the split is
+// counted in import.json; the two aircraft are never one target.
+TEST(ImportAssociation, OneCodeWornByTwoAircraftAFewKilometresApartIsTwoTargets) {
+  json p = json::parse(testing::ReadAll(SourcePath("problems/chen2012.json")));
+  p["scans"] = 40;
+  p["targets"] = {{{"id", "S:AAAAA1"}, {"enu_state", {60000, -150, 50000, 0, 5000, 0}}, {"accel_noise_mps2", {0.5, 0.5, 0.05}}},
+                  {{"id", "S:AAAAA2"}, {"enu_state", {60000, -150, 54000, 0, 5300, 0}}, {"accel_noise_mps2", {0.5, 0.5, 0.05}}}};
+  const Problem problem = ProblemFromJson(p, "close_pair");
+  TempDir tmp;
+  const std::string run = tmp.Sub("run"), exported = tmp.Sub("exported"), out = tmp.Sub("imported");
+  SimulateProblemInto(problem, 0, run);
+  Export(run, exported);
+  // The capture with Mode 3/A 0452 instead of the addresses (the export
+  // gave each aircraft its own track number on each radar).
+  {
+    const CaptureContents capture = ReadCapture(exported + "/capture.pcap");
+    std::vector<UdpDatagram> rewritten;
+    for (const UdpDatagram& d : capture.datagrams) {
+      AsterixContents contents;
+      DecodeAsterix(d.payload.data(), d.payload.size(), "test", &contents);
+      ASSERT_TRUE(contents.cat021.empty());
+      std::vector<std::vector<uint8_t>> records;
+      for (Cat048Report r : contents.cat048) {
+        ASSERT_TRUE(r.has_address && r.has_track);
+        r.has_address = false;
+        r.has_mode3a = true;
+        r.mode3a = 00452;
+        records.push_back(EncodeCat048Record(r));
+      }
+      UdpDatagram e = d;
+      e.payload = AsterixBlock(48, records);
+      rewritten.push_back(e);
+    }
+    WritePcap(exported + "/capture.pcap", rewritten);
+  }
+  const ImportedSortie sortie = ImportRecording(ImportOf(exported, out));
+  const PlotLog original = ReadPlotLog(run + "/plots.csv");
+  ASSERT_EQ(sortie.plots.plots.size(), original.plots.size());
+  const std::vector<size_t> match = MatchPlots(original, sortie.plots);
+  ExpectSameTargets(original, sortie.plots, match);  // one aircraft, one target, and the other way round
+  EXPECT_EQ(sortie.plots.target_ids.size(), 2u);
+  EXPECT_GE(sortie.summary["counted"]["mode_3a_splits"].get<long>(), 1);
+  ASSERT_EQ(sortie.summary["targets"].size(), 2u);
+  for (const auto& t : sortie.summary["targets"]) {
+    EXPECT_EQ(t["plots"].size(), 2u) << t.dump();  // both radars' plots
+    EXPECT_EQ(t["plots"]["R1"].get<long>(), 40) << t.dump();
+    EXPECT_EQ(t["plots"]["R2"].get<long>(), 40) << t.dump();
+  }
+  std::cout << "two aircraft on one code 4 km apart: " << sortie.summary["targets"].dump() << ", counted "
+            << sortie.summary["counted"].dump() << "\n";
+}
+
 // A capture of hand-built records: every skip reason counted with its
 // first message, the plots kept, nothing silent.
 TEST(ImportCounts, EverySkipCountedAndNamed) {
