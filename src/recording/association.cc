@@ -17,8 +17,13 @@
 //       99.9 %): a pair that agrees over many samples is strongly negative,
 //       one that does not is 0 (= left unassociated). A pair is a candidate
 //       only with >= 3 aligned samples of which >= 50 % inside the gate.
-//       The assignment minimising the total cost is the Hungarian method's
-//       (Kuhn-Munkres, O(n^3)).
+//       Only pairs that pass a coarse gate are aligned and costed at all
+//       (CandidatePairs: time buckets, then the bias envelope on the
+//       zero-bias positions), which keeps the work near-linear in the plots
+//       of a long recording; a pair left out would cost 0 under any bias
+//       within the envelope. The assignment minimising the total cost is
+//       the Hungarian method's (Kuhn-Munkres, O(n^3)), on each connected
+//       component of the candidate graph alone.
 //  (ii) the relative bias is fitted by robust least squares (Ceres, Cauchy
 //       loss) over the aligned samples of the assigned pairs: B's range
 //       offset, range gain, azimuth and elevation biases, A's range offset,
@@ -27,7 +32,9 @@
 //       from B: (I - R)(A - B) is constant), with weak priors for the gauge.
 //       s is then the robust angle-like scale of the differences,
 //       sqrt(median(|d|^2 / (rho_a^2 + rho_b^2)) / 2.366) (2.366: the
-//       median of chi-square, 3 dof).
+//       median of chi-square, 3 dof), at most kMaxScale. The fit uses at
+//       most kFitSamplesPerPair samples per pair and kFitSamples in all
+//       (thinned evenly); the costs and the scale use every sample.
 // It starts from the targets both radars saw with a common identity (Mode S,
 // Mode 3/A: they give the relative bias for free) when there are some, else
 // from the best of a coarse grid of azimuth offsets (-6..6 deg, 0.5 deg:
@@ -40,12 +47,14 @@
 #include "recording/association.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <numeric>
 #include <set>
+#include <thread>
 #include <unordered_map>
 
 #include <ceres/ceres.h>
@@ -783,8 +792,10 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
     std::vector<std::unordered_map<std::string, size_t>> index_of(static_cast<size_t>(radar_count));
     std::vector<Track> list;
     for (size_t k = 0; k < plots.size(); ++k) {
-      const auto [it, fresh] = index_of[static_cast<size_t>(plots[k].radar)].emplace(ids[k], list.size());
-      if (fresh) {
+      auto& index = index_of[static_cast<size_t>(plots[k].radar)];
+      auto it = index.find(ids[k]);
+      if (it == index.end()) {
+        it = index.emplace(ids[k], list.size()).first;
         list.emplace_back();
         list.back().id = ids[k];
         list.back().radar = plots[k].radar;
@@ -799,9 +810,10 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
     }
   }
   for (auto& [key, t] : tracks) {
-    std::stable_sort(t.plots.begin(), t.plots.end(), [&](int a, int b) {
+    const auto earlier = [&](int a, int b) {
       return plots[static_cast<size_t>(a)].time_s < plots[static_cast<size_t>(b)].time_s;
-    });
+    };
+    if (!std::is_sorted(t.plots.begin(), t.plots.end(), earlier)) std::stable_sort(t.plots.begin(), t.plots.end(), earlier);
     std::vector<double> dt;
     for (size_t i = 1; i < t.plots.size(); ++i)
       dt.push_back(plots[static_cast<size_t>(t.plots[i])].time_s - plots[static_cast<size_t>(t.plots[i - 1])].time_s);
@@ -811,6 +823,9 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
       median = dt[dt.size() / 2];
     }
     t.max_gap_s = std::max(3.0 * median, 1e-3);
+    t.times.reserve(t.plots.size());
+    t.ranges.reserve(t.plots.size());
+    t.x0.reserve(t.plots.size());
     for (const int k : t.plots) {
       t.times.push_back(plots[static_cast<size_t>(k)].time_s);
       t.ranges.push_back(plots[static_cast<size_t>(k)].measured.range);
@@ -835,28 +850,62 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
     parent[t.id] = t.id;
     radars_of[t.id] = {t.radar};
   }
+  // Every pair of radars is associated on its own (in parallel, on up to
+  // the machine's cores: they share nothing but the plots, read only); the
+  // merges then follow in the order of the pairs, as if one after another.
+  struct Job {
+    int ra = 0, rb = 0;
+    std::vector<const Track*> ta, tb;
+    std::vector<std::pair<const Track*, const Track*>> anchors;
+    PairResult result;
+  };
+  std::vector<Job> jobs;
   for (int ra = 0; ra < radar_count; ++ra) {
     for (int rb = ra + 1; rb < radar_count; ++rb) {
-      std::vector<const Track*> ta, tb;
+      Job job;
+      job.ra = ra;
+      job.rb = rb;
       std::map<std::string, const Track*> known_a;
-      std::vector<std::pair<const Track*, const Track*>> anchors;
       for (const auto& [key, t] : tracks) {
-        if (t.radar == ra) (is_track_id(t) ? ta.push_back(&t) : void(known_a[t.id] = &t));
+        if (t.radar == ra) (is_track_id(t) ? job.ta.push_back(&t) : void(known_a[t.id] = &t));
       }
       for (const auto& [key, t] : tracks) {
         if (t.radar != rb) continue;
         if (is_track_id(t)) {
-          tb.push_back(&t);
+          job.tb.push_back(&t);
         } else if (known_a.count(t.id)) {
-          anchors.emplace_back(known_a.at(t.id), &t);
+          job.anchors.emplace_back(known_a.at(t.id), &t);
         }
       }
-      VLOG(1) << "association: tracks of " << radar_ids[static_cast<size_t>(ra)] << " and "
-              << radar_ids[static_cast<size_t>(rb)] << " " << Seconds(&clock) << " s";
-      const PairResult pr = AssociatePair(plots, ra, rb, ta, tb, anchors);
-      VLOG(1) << "association: " << radar_ids[static_cast<size_t>(ra)] << "-" << radar_ids[static_cast<size_t>(rb)]
-              << ": " << ta.size() << " x " << tb.size() << " tracks, " << anchors.size() << " anchors, "
-              << pr.pairs.size() << " pairs, " << pr.iterations << " iterations, " << Seconds(&clock) << " s";
+      jobs.push_back(std::move(job));
+    }
+  }
+  VLOG(1) << "association: tracks " << Seconds(&clock) << " s";
+  {
+    std::atomic<size_t> next{0};
+    const auto work = [&] {
+      for (size_t k = next++; k < jobs.size(); k = next++) {
+        Job& job = jobs[k];
+        job.result = AssociatePair(plots, job.ra, job.rb, job.ta, job.tb, job.anchors);
+        VLOG(1) << "association: " << radar_ids[static_cast<size_t>(job.ra)] << "-"
+                << radar_ids[static_cast<size_t>(job.rb)] << ": " << job.ta.size() << " x " << job.tb.size()
+                << " tracks, " << job.anchors.size() << " anchors, " << job.result.pairs.size() << " pairs, "
+                << job.result.iterations << " iterations";
+      }
+    };
+    const size_t threads =
+        std::min<size_t>(jobs.size(), std::max(1u, std::thread::hardware_concurrency()));
+    std::vector<std::thread> pool;
+    for (size_t k = 1; k < threads; ++k) pool.emplace_back(work);
+    work();
+    for (std::thread& t : pool) t.join();
+  }
+  VLOG(1) << "association: radar pairs " << Seconds(&clock) << " s";
+  for (const Job& job : jobs) {
+    const PairResult& pr = job.result;
+    const std::vector<const Track*>& ta = job.ta;
+    const std::vector<const Track*>& tb = job.tb;
+    {
       result.ambiguous_pairs += pr.ambiguous;
       result.iterations = std::max(result.iterations, pr.iterations);
       for (size_t k = 0; k < pr.pairs.size(); ++k) {

@@ -40,7 +40,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kAircraft = 1100;
+constexpr int kAircraft = 1150;
 constexpr double kSortieS = 7200.0;
 
 Problem ImportBenchProblem() {
