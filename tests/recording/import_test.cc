@@ -539,6 +539,62 @@ TEST(ImportAssociation, OneCodeWornByTwoAircraftAFewKilometresApartIsTwoTargets)
             << sortie.summary["counted"].dump() << "\n";
 }
 
+// README "Bring your own recording": its sensors.json is
+// docs/examples/sensors_two_ships.json, which the reader takes as the text
+// explains, and the steps (import, then calibrate with and without the
+// ADS-B reference) run on an exported sortie with it.
+TEST(ImportReadme, BringYourOwnRecordingStepsRunWithTheHandWrittenSensorsFile) {
+  const std::string readme = testing::ReadAll(SourcePath("README.md"));
+  const size_t section = readme.find("## Bring your own recording");
+  ASSERT_NE(section, std::string::npos);
+  const size_t begin = readme.find("```json\n", section);
+  ASSERT_NE(begin, std::string::npos);
+  const size_t end = readme.find("```", begin + 8);
+  ASSERT_NE(end, std::string::npos);
+  const std::string fixture = SourcePath("docs/examples/sensors_two_ships.json");
+  EXPECT_EQ(readme.substr(begin + 8, end - begin - 8), testing::ReadAll(fixture));
+
+  const Sensors sensors = ReadSensors(fixture);
+  ASSERT_EQ(sensors.radars.size(), 2u);
+  const RadarSensor& r1 = sensors.radars[0];
+  const RadarSensor& r2 = sensors.radars[1];
+  EXPECT_EQ(r1.id, "R1");
+  EXPECT_EQ(r2.id, "R2");
+  EXPECT_EQ(r1.sigma_range_m, 50.0);
+  EXPECT_NEAR(r1.sigma_azimuth_rad, DegToRad(0.5), 1e-15);
+  EXPECT_TRUE(r1.has_prior && r2.has_prior);
+  EXPECT_TRUE(r1.fixed[kRangeGain]);
+  EXPECT_FALSE(r1.prior_std[kRangeGain].has_value());
+  EXPECT_EQ(r2.prior_std[kRangeGain].value(), 0.02);
+  EXPECT_FALSE(r2.fixed[kRangeGain]);
+  EXPECT_NEAR(r2.prior_std[kAzimuth].value(), DegToRad(3.0), 1e-15);
+  EXPECT_FALSE(r1.time_offset_estimated || r2.time_offset_estimated);
+  ASSERT_EQ(sensors.target_motion.count("default"), 1u);
+  EXPECT_EQ(sensors.target_motion.at("default").accel_noise_mps2[0], 1.0);
+
+  TempDir tmp;
+  const std::string run = tmp.Sub("run"), exported = tmp.Sub("exported"), out = tmp.Sub("imported");
+  SimulateProblemInto(ReadProblem(SourcePath("problems/chen2012_adsb.json")), 0, run);
+  Export(run, exported);
+  const auto import = RunRadreg("import --asterix " + exported + "/capture.pcap --radar R1=25/1,R2=25/2 --nav R1=" +
+                                    exported + "/R1.nmea,R2=" + exported + "/R2.nmea --out " + out,
+                                tmp);
+  ASSERT_EQ(import.code, 0) << import.err;
+  for (const bool with_reference : {false, true}) {
+    SCOPED_TRACE(with_reference ? "with the reference" : "plots only");
+    const std::string report = tmp.Sub(with_reference ? "report_reference.json" : "report.json");
+    const auto e = RunRadreg("calibrate --plots " + out + "/plots.csv" +
+                                 (with_reference ? " --reference " + out + "/reference.csv" : std::string()) +
+                                 " --sensors " + fixture + " --report " + report,
+                             tmp);
+    ASSERT_EQ(e.code, 0) << e.err;
+    const json r = json::parse(testing::ReadAll(report));
+    EXPECT_EQ(r["estimates"]["R1.range_gain"]["determined_by"].get<std::string>(), "fixed");
+    EXPECT_EQ(r["estimates"]["R2.range_gain"]["determined_by"].get<std::string>(), "data");
+    EXPECT_EQ(r["estimates"]["R1.range_m"]["determined_by"].get<std::string>(), "data");
+  }
+}
+
 // A capture of hand-built records: every skip reason counted with its
 // first message, the plots kept, nothing silent.
 TEST(ImportCounts, EverySkipCountedAndNamed) {
