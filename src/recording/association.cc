@@ -17,8 +17,13 @@
 //       99.9 %): a pair that agrees over many samples is strongly negative,
 //       one that does not is 0 (= left unassociated). A pair is a candidate
 //       only with >= 3 aligned samples of which >= 50 % inside the gate.
-//       The assignment minimising the total cost is the Hungarian method's
-//       (Kuhn-Munkres, O(n^3)).
+//       Only pairs that pass a coarse gate are aligned and costed at all
+//       (CandidatePairs: time buckets, then the bias envelope on the
+//       zero-bias positions), which keeps the work near-linear in the plots
+//       of a long recording; a pair left out would cost 0 under any bias
+//       within the envelope. The assignment minimising the total cost is
+//       the Hungarian method's (Kuhn-Munkres, O(n^3)), on each connected
+//       component of the candidate graph alone.
 //  (ii) the relative bias is fitted by robust least squares (Ceres, Cauchy
 //       loss) over the aligned samples of the assigned pairs: B's range
 //       offset, range gain, azimuth and elevation biases, A's range offset,
@@ -27,7 +32,9 @@
 //       from B: (I - R)(A - B) is constant), with weak priors for the gauge.
 //       s is then the robust angle-like scale of the differences,
 //       sqrt(median(|d|^2 / (rho_a^2 + rho_b^2)) / 2.366) (2.366: the
-//       median of chi-square, 3 dof).
+//       median of chi-square, 3 dof), at most kMaxScale. The fit uses at
+//       most kFitSamplesPerPair samples per pair and kFitSamples in all
+//       (thinned evenly); the costs and the scale use every sample.
 // It starts from the targets both radars saw with a common identity (Mode S,
 // Mode 3/A: they give the relative bias for free) when there are some, else
 // from the best of a coarse grid of azimuth offsets (-6..6 deg, 0.5 deg:
@@ -40,11 +47,15 @@
 #include "recording/association.h"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <numeric>
 #include <set>
+#include <thread>
+#include <unordered_map>
 
 #include <ceres/ceres.h>
 #include <glog/logging.h>
@@ -60,10 +71,38 @@ constexpr double kMinMargin = 25.0;  // chi-square units
 constexpr double kMinInGate = 0.5;
 constexpr int kMinSamples = 3;
 
+// The envelope of the unknown biases the association tolerates: a plot of
+// a radar at range rho may be off its aircraft by up to kEnvelopeRad * rho
+// (8.6 deg of combined azimuth, elevation and attitude bias) plus
+// kEnvelopeM (range offsets). Two tracks whose time-aligned differences
+// are mostly beyond the sum of both radars' envelopes and the chi-square
+// gate at the widest scale (kMaxScale) could not be a candidate pair under
+// any bias within it: they are not aligned at all (see CandidatePairs).
+constexpr double kEnvelopeRad = 0.15;
+constexpr double kEnvelopeM = 5000.0;
+constexpr double kMaxScale = 0.01;       // rad: the angle-like scale before any fit, and its cap
+constexpr double kTimeBinS = 30.0;       // the time buckets of the coarse gate
+
+// The fit of the relative bias (17 parameters) needs no more than a few
+// thousand samples: a pair's samples beyond kFitSamplesPerPair, or beyond
+// its share of kFitSamples (at least kFitSamplesMin), are thinned, evenly
+// over the pair's overlap. The robust scale and the costs use them all.
+constexpr size_t kFitSamplesPerPair = 100;
+constexpr size_t kFitSamples = 3000;
+constexpr size_t kFitSamplesMin = 3;
+
 template <typename T>
 Vec3<T> PlotEcef(const AssociationPlot& p, const T* bias) {
   const Polar<T> m{T(p.measured.range), T(p.measured.azimuth), T(p.measured.elevation)};
   return EcefFromEnu(p.radar_ecef, p.ecef_from_enu, EnuFromMeasurementRotation(m, bias, p.attitude));
+}
+
+// Seconds since *clock, which is reset (for the --v=1 timings).
+double Seconds(std::chrono::steady_clock::time_point* clock) {
+  const auto now = std::chrono::steady_clock::now();
+  const double s = std::chrono::duration<double>(now - *clock).count();
+  *clock = now;
+  return s;
 }
 
 struct Track {
@@ -71,6 +110,9 @@ struct Track {
   int radar = 0;
   std::vector<int> plots;  // indices, in time order
   double max_gap_s = 0.0;
+  // Per plot, contiguous (the alignment reads them for every partner):
+  std::vector<double> times, ranges;
+  std::vector<Eigen::Vector3d> x0;  // ECEF under zero bias
 };
 
 // The relative bias of radar B against A.
@@ -91,27 +133,41 @@ constexpr double kFloorM = 10.0;  // range-independent part of a difference's st
 // Variance of one difference: angle-like scale s (rad) at both ranges plus the floor.
 double Variance(const Sample& s, double scale) { return scale * scale * s.range2 + kFloorM * kFloorM; }
 
-// Time alignment of b's plots on a's.
-std::vector<Sample> Align(const Track& a, const Track& b, const std::vector<AssociationPlot>& plots) {
+// The widest distance (m) at which b's plot may lie from a's aligned
+// position and still be inside the gate under some bias within the envelope.
+double EnvelopeDistance(double range_a, double range_b) {
+  return kEnvelopeRad * (range_a + range_b) + kEnvelopeM +
+         std::sqrt(kGate * (kMaxScale * kMaxScale * (range_a * range_a + range_b * range_b) + kFloorM * kFloorM));
+}
+
+// Time alignment of b's plots on a's. With `inside`, also counts the
+// samples whose zero-bias difference is within the envelope distance.
+std::vector<Sample> Align(const Track& a, const Track& b, int* inside = nullptr) {
   std::vector<Sample> out;
+  if (inside) *inside = 0;
   // Tracks that do not overlap in time have nothing to align (the common
   // case in a long recording: O(1) instead of a pass over both).
-  const auto time_of = [&](int k) { return plots[static_cast<size_t>(k)].time_s; };
-  if (a.plots.size() < 2 || b.plots.empty() || time_of(b.plots.back()) < time_of(a.plots.front()) ||
-      time_of(b.plots.front()) > time_of(a.plots.back())) {
+  if (a.plots.size() < 2 || b.plots.empty() || b.times.back() < a.times.front() || b.times.front() > a.times.back()) {
     return out;
   }
-  size_t k = 0;
-  for (const int pb : b.plots) {
-    const double t = plots[static_cast<size_t>(pb)].time_s;
-    while (k + 1 < a.plots.size() && plots[static_cast<size_t>(a.plots[k + 1])].time_s < t) ++k;
+  // Start at a's plot just before b's first (binary search: a long track
+  // is not walked from its beginning for every partner).
+  size_t k = static_cast<size_t>(std::lower_bound(a.times.begin(), a.times.end(), b.times.front()) - a.times.begin());
+  k = k > 0 ? k - 1 : 0;
+  const double a_end = a.times.back();
+  for (size_t m = 0; m < b.plots.size(); ++m) {
+    const double t = b.times[m];
+    if (t > a_end) break;
+    while (k + 1 < a.plots.size() && a.times[k + 1] < t) ++k;
     if (k + 1 >= a.plots.size()) break;
-    const double t0 = plots[static_cast<size_t>(a.plots[k])].time_s;
-    const double t1 = plots[static_cast<size_t>(a.plots[k + 1])].time_s;
+    const double t0 = a.times[k], t1 = a.times[k + 1];
     if (t < t0 || t > t1 || t1 - t0 > a.max_gap_s || t1 <= t0) continue;
-    const double ra = plots[static_cast<size_t>(a.plots[k])].measured.range;
-    const double rb = plots[static_cast<size_t>(pb)].measured.range;
-    out.push_back({pb, a.plots[k], a.plots[k + 1], (t - t0) / (t1 - t0), ra * ra + rb * rb});
+    const double ra = a.ranges[k], rb = b.ranges[m], w = (t - t0) / (t1 - t0);
+    out.push_back({b.plots[m], a.plots[k], a.plots[k + 1], w, ra * ra + rb * rb});
+    if (inside) {
+      const double d = (b.x0[m] - ((1.0 - w) * a.x0[k] + w * a.x0[k + 1])).norm();
+      *inside += d <= EnvelopeDistance(std::max(ra, a.ranges[k + 1]), rb);
+    }
   }
   return out;
 }
@@ -119,19 +175,6 @@ std::vector<Sample> Align(const Track& a, const Track& b, const std::vector<Asso
 struct Positions {  // every plot's ECEF under the current estimate
   std::vector<Eigen::Vector3d> x;
 };
-
-Positions PositionsUnder(const std::vector<AssociationPlot>& plots, int ra, int rb, const RelativeBias& bias) {
-  Positions pos;
-  pos.x.resize(plots.size());
-  for (size_t i = 0; i < plots.size(); ++i) {
-    if (plots[i].radar == ra) {
-      pos.x[i] = PlotEcef(plots[i], bias.a);
-    } else if (plots[i].radar == rb) {
-      pos.x[i] = PlotEcef(plots[i], bias.b) + Eigen::Vector3d(bias.shift[0], bias.shift[1], bias.shift[2]);
-    }
-  }
-  return pos;
-}
 
 Eigen::Vector3d Difference(const Sample& s, const Positions& pos) {
   const size_t pb = static_cast<size_t>(s.pb), a0 = static_cast<size_t>(s.pa0), a1 = static_cast<size_t>(s.pa1);
@@ -290,16 +333,6 @@ void FitRelativeBias(const std::vector<AssociationPlot>& plots,
   ceres::Solve(options, &problem, &summary);
 }
 
-double RobustSigma(const std::vector<std::vector<Sample>>& assigned, const Positions& pos, double fallback) {
-  std::vector<double> d2;
-  for (const auto& samples : assigned)
-    for (const Sample& s : samples) d2.push_back(Difference(s, pos).squaredNorm() / s.range2);
-  if (d2.size() < 8) return fallback;
-  std::nth_element(d2.begin(), d2.begin() + static_cast<long>(d2.size() / 2), d2.end());
-  // The median of a chi-square of 3 dof is 2.366.
-  return std::max(1e-5, std::sqrt(d2[d2.size() / 2] / 2.366));
-}
-
 struct PairResult {
   std::vector<std::pair<int, int>> pairs;  // (index in ta, index in tb)
   std::vector<double> margins;
@@ -307,43 +340,252 @@ struct PairResult {
   int iterations = 0;
 };
 
+// A track pair that may be one target (the coarse gate passed), with its
+// time-aligned samples.
+struct Candidate {
+  int i = 0, j = 0;  // index in ta, tb
+  std::vector<Sample> samples;
+};
+
+// The candidate pairs of tracks of A and B, near-linear in the plots: each
+// track is represented by its first plot in every kTimeBinS bucket of
+// time; two tracks present in one bucket whose representatives are within
+// the envelope distance (plus what an aircraft flies in a bucket) are
+// aligned (Align), and kept when >= kMinSamples samples of which >=
+// kMinInGate within the envelope distance of their zero-bias difference.
+// A pair left out has cost 0 under every bias within the envelope: it is
+// what the full cost matrix had there.
+std::vector<Candidate> CandidatePairs(const std::vector<AssociationPlot>& plots,
+                                      const std::vector<const Track*>& ta, const std::vector<const Track*>& tb) {
+  struct Entry {  // a track's first plot in a bucket: its zero-bias position and range
+    int track;
+    Eigen::Vector3d x;
+    double range;
+  };
+  (void)plots;
+  const auto bin_of = [](double t) { return static_cast<long>(std::floor(t / kTimeBinS)); };
+  std::map<long, std::vector<Entry>> bins_b;
+  for (size_t j = 0; j < tb.size(); ++j) {
+    long last = std::numeric_limits<long>::min();
+    const Track& t = *tb[j];
+    for (size_t m = 0; m < t.plots.size(); ++m) {
+      const long bin = bin_of(t.times[m]);
+      if (bin != last) bins_b[bin].push_back({static_cast<int>(j), t.x0[m], t.ranges[m]});
+      last = bin;
+    }
+  }
+  const double drift = kMaxSpeedMps * kTimeBinS;  // m an aircraft may fly between two plots of one bucket
+  std::vector<Candidate> out;
+  std::vector<int> seen(tb.size(), -1);  // the last track of A that tb[j] was a pair of
+  std::vector<int> partners;
+  for (size_t i = 0; i < ta.size(); ++i) {
+    partners.clear();
+    long last = std::numeric_limits<long>::min();
+    const Track& t = *ta[i];
+    for (size_t m = 0; m < t.plots.size(); ++m) {
+      const long bin = bin_of(t.times[m]);
+      if (bin == last) continue;
+      last = bin;
+      const auto it = bins_b.find(bin);
+      if (it == bins_b.end()) continue;
+      const double range_a = t.ranges[m];
+      const Eigen::Vector3d& xa = t.x0[m];
+      for (const Entry& e : it->second) {
+        if (seen[static_cast<size_t>(e.track)] == static_cast<int>(i)) continue;
+        const double reach = EnvelopeDistance(range_a + drift, e.range + drift) + drift;
+        if ((xa - e.x).squaredNorm() > reach * reach) continue;
+        seen[static_cast<size_t>(e.track)] = static_cast<int>(i);
+        partners.push_back(e.track);
+      }
+    }
+    std::sort(partners.begin(), partners.end());
+    for (const int j : partners) {
+      int inside = 0;
+      std::vector<Sample> samples = Align(*ta[i], *tb[static_cast<size_t>(j)], &inside);
+      if (static_cast<int>(samples.size()) < kMinSamples) continue;
+      if (inside < kMinInGate * static_cast<double>(samples.size())) continue;
+      out.push_back({static_cast<int>(i), j, std::move(samples)});
+    }
+  }
+  return out;
+}
+
+// The samples of a pair for the bias fit: all, or `cap` evenly spread.
+std::vector<Sample> Thinned(const std::vector<Sample>& samples, size_t cap) {
+  if (samples.size() <= cap) return samples;
+  std::vector<Sample> out;
+  out.reserve(cap);
+  for (size_t k = 0; k < cap; ++k) out.push_back(samples[k * samples.size() / cap]);
+  return out;
+}
+
+void FitThinned(const std::vector<AssociationPlot>& plots, const std::vector<const std::vector<Sample>*>& assigned,
+                double scale, RelativeBias* bias) {
+  const size_t cap =
+      std::max(kFitSamplesMin, std::min(kFitSamplesPerPair, kFitSamples / std::max<size_t>(1, assigned.size())));
+  std::vector<std::vector<Sample>> thinned;
+  thinned.reserve(assigned.size());
+  for (const std::vector<Sample>* s : assigned) thinned.push_back(Thinned(*s, cap));
+  FitRelativeBias(plots, thinned, scale, bias);
+}
+
 // Associates the tracks of radars ra and rb; `anchors` are pairs of tracks
-// known to be one target (S:/A: ids both radars saw).
-PairResult AssociatePair(const std::vector<AssociationPlot>& plots, int ra, int rb, const std::vector<Track>& ta,
-                         const std::vector<Track>& tb, const std::vector<std::pair<Track, Track>>& anchors) {
+// known to be one target (S:/A: ids both radars saw). `x0`: every plot's
+// ECEF under zero bias.
+PairResult AssociatePair(const std::vector<AssociationPlot>& plots, int ra, int rb,
+                         const std::vector<const Track*>& ta, const std::vector<const Track*>& tb,
+                         const std::vector<std::pair<const Track*, const Track*>>& anchors) {
   PairResult result;
   if (ta.empty() || tb.empty()) return result;
-  std::vector<std::vector<std::vector<Sample>>> samples(ta.size(), std::vector<std::vector<Sample>>(tb.size()));
-  for (size_t i = 0; i < ta.size(); ++i)
-    for (size_t j = 0; j < tb.size(); ++j) samples[i][j] = Align(ta[i], tb[j], plots);
+  std::chrono::steady_clock::time_point clock = std::chrono::steady_clock::now();
+  const std::vector<Candidate> candidates = CandidatePairs(plots, ta, tb);
+  if (VLOG_IS_ON(1)) {
+    size_t n = 0;
+    for (const Candidate& c : candidates) n += c.samples.size();
+    VLOG(1) << "association: " << candidates.size() << " candidate pairs, " << n << " samples, " << Seconds(&clock)
+            << " s";
+  }
   std::vector<std::vector<Sample>> anchor_samples;
-  for (const auto& [a, b] : anchors) anchor_samples.push_back(Align(a, b, plots));
+  for (const auto& [a, b] : anchors) anchor_samples.push_back(Align(*a, *b));
 
-  const auto assign = [&](const RelativeBias& bias, double sigma, std::vector<std::vector<double>>* cost) {
-    const Positions pos = PositionsUnder(plots, ra, rb, bias);
-    cost->assign(ta.size(), std::vector<double>(tb.size(), 0.0));
-    for (size_t i = 0; i < ta.size(); ++i)
-      for (size_t j = 0; j < tb.size(); ++j) (*cost)[i][j] = PairCost(samples[i][j], pos, sigma);
-    return Hungarian(*cost);
+  // The plots whose positions the costs and the fit need.
+  std::vector<int> needed;
+  {
+    std::vector<char> mark(plots.size(), 0);
+    const auto add = [&](const std::vector<Sample>& samples) {
+      for (const Sample& smp : samples)
+        for (const int k : {smp.pb, smp.pa0, smp.pa1}) mark[static_cast<size_t>(k)] = 1;
+    };
+    for (const Candidate& c : candidates) add(c.samples);
+    for (const auto& smp : anchor_samples) add(smp);
+    for (size_t k = 0; k < plots.size(); ++k)
+      if (mark[k]) needed.push_back(static_cast<int>(k));
+  }
+  Positions pos;
+  pos.x.resize(plots.size());
+  RelativeBias at;  // the bias pos.x is for (none yet)
+  bool fresh = false;
+  const auto update = [&](const RelativeBias& bias) {
+    if (fresh && std::equal(std::begin(bias.a), std::end(bias.a), std::begin(at.a)) &&
+        std::equal(std::begin(bias.b), std::end(bias.b), std::begin(at.b)) &&
+        std::equal(std::begin(bias.shift), std::end(bias.shift), std::begin(at.shift))) {
+      return;
+    }
+    at = bias;
+    fresh = true;
+    const Eigen::Vector3d shift(bias.shift[0], bias.shift[1], bias.shift[2]);
+    for (const int k : needed) {
+      const AssociationPlot& p = plots[static_cast<size_t>(k)];
+      pos.x[static_cast<size_t>(k)] = p.radar == ra ? PlotEcef(p, bias.a) : Eigen::Vector3d(PlotEcef(p, bias.b) + shift);
+    }
   };
-  const auto count_and_cost = [](const std::vector<int>& row, const std::vector<std::vector<double>>& cost) {
+
+  // Connected components of the candidate graph (tracks of A: i, of B:
+  // ta.size() + j): the assignment is solved on each alone.
+  std::vector<std::vector<int>> components;  // candidate indices
+  {
+    std::vector<int> parent(ta.size() + tb.size());
+    std::iota(parent.begin(), parent.end(), 0);
+    const auto root = [&](int x) {
+      while (parent[static_cast<size_t>(x)] != x) x = parent[static_cast<size_t>(x)] = parent[static_cast<size_t>(parent[static_cast<size_t>(x)])];
+      return x;
+    };
+    for (const Candidate& c : candidates) {
+      const int x = root(c.i), y = root(static_cast<int>(ta.size()) + c.j);
+      if (x != y) parent[static_cast<size_t>(y)] = x;
+    }
+    std::map<int, int> index;
+    for (size_t k = 0; k < candidates.size(); ++k) {
+      const int r = root(candidates[k].i);
+      const auto it = index.emplace(r, static_cast<int>(components.size())).first;
+      if (it->second == static_cast<int>(components.size())) components.emplace_back();
+      components[static_cast<size_t>(it->second)].push_back(static_cast<int>(k));
+    }
+  }
+  std::vector<std::vector<int>> of_row(ta.size()), of_col(tb.size());  // candidate indices per track
+  for (size_t k = 0; k < candidates.size(); ++k) {
+    of_row[static_cast<size_t>(candidates[k].i)].push_back(static_cast<int>(k));
+    of_col[static_cast<size_t>(candidates[k].j)].push_back(static_cast<int>(k));
+  }
+
+  // The assignment: row[i] = j or -1; cost[k] per candidate (0 for a non-candidate pair).
+  const auto assign = [&](const RelativeBias& bias, double sigma, std::vector<double>* cost) {
+    update(bias);
+    cost->assign(candidates.size(), 0.0);
+    for (size_t k = 0; k < candidates.size(); ++k) (*cost)[k] = PairCost(candidates[k].samples, pos, sigma);
+    std::vector<int> row(ta.size(), -1);
+    for (const std::vector<int>& comp : components) {
+      std::vector<int> rows, cols;
+      for (const int k : comp) {
+        rows.push_back(candidates[static_cast<size_t>(k)].i);
+        cols.push_back(candidates[static_cast<size_t>(k)].j);
+      }
+      std::sort(rows.begin(), rows.end());
+      rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+      std::sort(cols.begin(), cols.end());
+      cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
+      std::vector<std::vector<double>> m(rows.size(), std::vector<double>(cols.size(), 0.0));
+      for (const int k : comp) {
+        const Candidate& c = candidates[static_cast<size_t>(k)];
+        const size_t r = static_cast<size_t>(std::lower_bound(rows.begin(), rows.end(), c.i) - rows.begin());
+        const size_t q = static_cast<size_t>(std::lower_bound(cols.begin(), cols.end(), c.j) - cols.begin());
+        m[r][q] = (*cost)[static_cast<size_t>(k)];
+      }
+      const std::vector<int> local = Hungarian(m);
+      for (size_t r = 0; r < rows.size(); ++r)
+        if (local[r] >= 0) row[static_cast<size_t>(rows[r])] = cols[static_cast<size_t>(local[r])];
+    }
+    return row;
+  };
+  // The candidate index of an assigned pair (i, row[i]), -1 when none.
+  const auto candidate_of = [&](size_t i, int j) {
+    for (const int k : of_row[i])
+      if (candidates[static_cast<size_t>(k)].j == j) return k;
+    return -1;
+  };
+  const auto count_and_cost = [&](const std::vector<int>& row, const std::vector<double>& cost) {
     int n = 0;
     double c = 0;
-    for (size_t i = 0; i < row.size(); ++i)
-      if (row[i] >= 0 && cost[i][static_cast<size_t>(row[i])] < 0) {
+    for (size_t i = 0; i < row.size(); ++i) {
+      if (row[i] < 0) continue;
+      const int k = candidate_of(i, row[i]);
+      if (k >= 0 && cost[static_cast<size_t>(k)] < 0) {
         ++n;
-        c += cost[i][static_cast<size_t>(row[i])];
+        c += cost[static_cast<size_t>(k)];
       }
+    }
     return std::make_pair(n, c);
+  };
+  const auto assigned_samples = [&](const std::vector<int>& row, const std::vector<double>& cost) {
+    std::vector<const std::vector<Sample>*> out;
+    for (const auto& smp : anchor_samples) out.push_back(&smp);
+    for (size_t i = 0; i < row.size(); ++i) {
+      if (row[i] < 0) continue;
+      const int k = candidate_of(i, row[i]);
+      if (k >= 0 && cost[static_cast<size_t>(k)] < 0) out.push_back(&candidates[static_cast<size_t>(k)].samples);
+    }
+    return out;
+  };
+  const auto robust_sigma = [&](const std::vector<const std::vector<Sample>*>& assigned, double fallback) {
+    std::vector<double> d2;
+    for (const std::vector<Sample>* smp : assigned)
+      for (const Sample& x : *smp) d2.push_back(Difference(x, pos).squaredNorm() / x.range2);
+    if (d2.size() < 8) return fallback;
+    std::nth_element(d2.begin(), d2.begin() + static_cast<long>(d2.size() / 2), d2.end());
+    // The median of a chi-square of 3 dof is 2.366.
+    return std::min(kMaxScale, std::max(1e-5, std::sqrt(d2[d2.size() / 2] / 2.366)));
   };
 
   RelativeBias bias;
-  double sigma = 0.01;  // the angle-like scale (rad) before any fit: 1 km at 100 km
+  double sigma = kMaxScale;  // the angle-like scale (rad) before any fit: 1 km at 100 km
   size_t anchor_count = 0;
-  for (const auto& s : anchor_samples) anchor_count += s.size();
+  for (const auto& smp : anchor_samples) anchor_count += smp.size();
+  std::vector<const std::vector<Sample>*> anchor_ptrs;
+  for (const auto& smp : anchor_samples) anchor_ptrs.push_back(&smp);
   if (anchor_count >= 8) {
-    FitRelativeBias(plots, anchor_samples, sigma, &bias);
-    sigma = RobustSigma(anchor_samples, PositionsUnder(plots, ra, rb, bias), sigma);
+    FitThinned(plots, anchor_ptrs, sigma, &bias);
+    update(bias);
+    sigma = robust_sigma(anchor_ptrs, sigma);
   } else {
     // Coarse grid over B's azimuth offset.
     int best_n = -1;
@@ -352,7 +594,7 @@ PairResult AssociatePair(const std::vector<AssociationPlot>& plots, int ra, int 
     for (double az = -6.0; az <= 6.0 + 1e-9; az += 0.5) {
       RelativeBias h;
       h.b[kAzimuth] = DegToRad(az);
-      std::vector<std::vector<double>> cost;
+      std::vector<double> cost;
       const std::vector<int> row = assign(h, sigma, &cost);
       const auto [n, c] = count_and_cost(row, cost);
       if (n > best_n || (n == best_n && c < best_c)) {
@@ -365,75 +607,159 @@ PairResult AssociatePair(const std::vector<AssociationPlot>& plots, int ra, int 
   }
 
   std::vector<int> row, previous;
-  std::vector<std::vector<double>> cost;
+  std::vector<double> cost;
   for (int iteration = 1; iteration <= 30; ++iteration) {
     result.iterations = iteration;
     row = assign(bias, sigma, &cost);
-    std::vector<std::vector<Sample>> assigned = anchor_samples;
-    for (size_t i = 0; i < row.size(); ++i)
-      if (row[i] >= 0 && cost[i][static_cast<size_t>(row[i])] < 0) assigned.push_back(samples[i][static_cast<size_t>(row[i])]);
+    const std::vector<const std::vector<Sample>*> assigned = assigned_samples(row, cost);
     const double old_sigma = sigma;
-    FitRelativeBias(plots, assigned, sigma, &bias);
-    sigma = RobustSigma(assigned, PositionsUnder(plots, ra, rb, bias), sigma);
+    FitThinned(plots, assigned, sigma, &bias);
+    update(bias);
+    sigma = robust_sigma(assigned, sigma);
     if (row == previous && std::abs(sigma - old_sigma) < 0.01 * old_sigma) break;
     previous = row;
   }
+  VLOG(1) << "association: " << result.iterations << " rounds of assignment and fit " << Seconds(&clock) << " s";
   row = assign(bias, sigma, &cost);
   for (size_t i = 0; i < row.size(); ++i) {
     if (row[i] < 0) continue;
-    const size_t j = static_cast<size_t>(row[i]);
-    const double c = cost[i][j];
+    const int chosen = candidate_of(i, row[i]);
+    if (chosen < 0) continue;
+    const double c = cost[static_cast<size_t>(chosen)];
     if (!(c < 0)) continue;
     double next = 0.0;  // no association
-    for (size_t jj = 0; jj < tb.size(); ++jj)
-      if (jj != j) next = std::min(next, cost[i][jj]);
-    for (size_t ii = 0; ii < ta.size(); ++ii)
-      if (ii != i) next = std::min(next, cost[ii][j]);
+    for (const int k : of_row[i])
+      if (k != chosen) next = std::min(next, cost[static_cast<size_t>(k)]);
+    for (const int k : of_col[static_cast<size_t>(row[i])])
+      if (k != chosen) next = std::min(next, cost[static_cast<size_t>(k)]);
     const double margin = next - c;
     if (margin < kMinMargin) {
       ++result.ambiguous;
       continue;
     }
-    result.pairs.emplace_back(static_cast<int>(i), static_cast<int>(j));
+    result.pairs.emplace_back(static_cast<int>(i), row[i]);
     result.margins.push_back(margin);
   }
   return result;
 }
 
-// Mode 3/A split; returns the number of extra targets.
-long SplitMode3a(const std::vector<AssociationPlot>& plots, std::vector<std::string>* ids) {
+// Mode 3/A split (see association.h). Returns the number of extra targets;
+// the ids of the aircraft whose radars could not be told apart go to
+// *loose (they are then associated as radar tracks).
+long SplitMode3a(const std::vector<AssociationPlot>& plots, const std::vector<Eigen::Vector3d>& x0,
+                 std::vector<std::string>* ids, std::set<std::string>* loose) {
   std::map<std::string, std::vector<size_t>> by_code;
   for (size_t k = 0; k < plots.size(); ++k)
     if ((*ids)[k].rfind("A:", 0) == 0) by_code[(*ids)[k]].push_back(k);
   long splits = 0;
-  const double zero[kNumBiases] = {0, 0, 0, 0, 0, 0, 0};
   for (const auto& [code, members] : by_code) {
+    // 1. Per radar: a plot continues the group of its radar with its track
+    //    number (I048/161; or none) whose last plot is nearest, within
+    //    kMode3aGateM + kMaxSpeedMps * dt and kMode3aMaxGapS; else it starts
+    //    a new group. Two track numbers of one radar are two aircraft.
     struct Group {
+      int radar, track;
       Eigen::Vector3d last;
-      double last_t;
+      double first_t, last_t;
+      std::vector<size_t> plots;  // in time order
+      int aircraft = -1;
     };
     std::vector<Group> groups;
     for (const size_t k : members) {
-      const Eigen::Vector3d x = PlotEcef(plots[k], zero);
+      const AssociationPlot& p = plots[k];
       int best = -1;
       double best_d = std::numeric_limits<double>::infinity();
       for (size_t g = 0; g < groups.size(); ++g) {
-        const double d = (x - groups[g].last).norm();
-        const double gate = kMode3aGateM + kMaxSpeedMps * std::abs(plots[k].time_s - groups[g].last_t);
-        if (d <= gate && d < best_d) {
+        const Group& q = groups[g];
+        if (q.radar != p.radar || q.track != p.track || p.time_s - q.last_t > kMode3aMaxGapS) continue;
+        const double d = (x0[k] - q.last).norm();
+        if (d <= kMode3aGateM + kMaxSpeedMps * std::abs(p.time_s - q.last_t) && d < best_d) {
           best = static_cast<int>(g);
           best_d = d;
         }
       }
       if (best < 0) {
-        groups.push_back({x, plots[k].time_s});
+        groups.push_back({p.radar, p.track, x0[k], p.time_s, p.time_s, {}, -1});
         best = static_cast<int>(groups.size()) - 1;
-      } else {
-        groups[static_cast<size_t>(best)] = {x, plots[k].time_s};
       }
-      if (best > 0) (*ids)[k] = code + "." + std::to_string(best + 1);
+      Group& q = groups[static_cast<size_t>(best)];
+      q.last = x0[k];
+      q.last_t = p.time_s;
+      q.plots.push_back(k);
     }
-    splits += static_cast<long>(groups.size()) - 1;
+    // 2. Across radars, in order of first plot: a group joins the aircraft
+    //    that has no group of its radar at the same time and a group of
+    //    another radar at the same time within the bias envelope (the
+    //    track-to-track association's: most of the time-aligned plots
+    //    within kEnvelopeRad * (rho_a + rho_b) + kEnvelopeM + the flight
+    //    between them); with no such aircraft it is a new one; with several
+    //    (aircraft closer than the biases can tell apart) it is a new one,
+    //    and it and the single-radar candidates are left to the
+    //    track-to-track association (*loose): never merged by a guess.
+    const auto overlap = [](const Group& a, const Group& b) {
+      return a.first_t <= b.last_t && b.first_t <= a.last_t;
+    };
+    const auto near = [&](const Group& a, const Group& b) {
+      int checked = 0, inside = 0;
+      size_t m = 0;
+      for (const size_t k : a.plots) {
+        const double t = plots[k].time_s;
+        while (m + 1 < b.plots.size() && plots[b.plots[m + 1]].time_s <= t) ++m;
+        size_t best = m;
+        if (m + 1 < b.plots.size() &&
+            std::abs(plots[b.plots[m + 1]].time_s - t) < std::abs(plots[b.plots[m]].time_s - t)) {
+          best = m + 1;
+        }
+        const size_t kb = b.plots[best];
+        const double dt = std::abs(plots[kb].time_s - t);
+        if (dt > kTimeBinS) continue;
+        ++checked;
+        inside += (x0[k] - x0[kb]).norm() <=
+                  kEnvelopeRad * (plots[k].measured.range + plots[kb].measured.range) + kEnvelopeM + kMaxSpeedMps * dt;
+      }
+      return checked > 0 && inside >= kMinInGate * checked;
+    };
+    std::vector<std::vector<int>> aircraft;  // group indices
+    std::vector<char> aircraft_loose;
+    std::vector<size_t> order(groups.size());
+    std::iota(order.begin(), order.end(), size_t{0});
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return groups[a].first_t < groups[b].first_t; });
+    for (const size_t g : order) {
+      std::vector<int> compatible;
+      for (size_t c = 0; c < aircraft.size(); ++c) {
+        bool same_radar_at_once = false, seen_near = false;
+        for (const int h : aircraft[c]) {
+          const Group& q = groups[static_cast<size_t>(h)];
+          if (!overlap(groups[g], q)) continue;
+          if (q.radar == groups[g].radar) same_radar_at_once = true;
+          else if (near(groups[g], q)) seen_near = true;
+        }
+        if (!same_radar_at_once && seen_near) compatible.push_back(static_cast<int>(c));
+      }
+      if (compatible.size() == 1 && !aircraft_loose[static_cast<size_t>(compatible[0])]) {
+        aircraft[static_cast<size_t>(compatible[0])].push_back(static_cast<int>(g));
+        groups[g].aircraft = compatible[0];
+        continue;
+      }
+      groups[g].aircraft = static_cast<int>(aircraft.size());
+      aircraft.push_back({static_cast<int>(g)});
+      aircraft_loose.push_back(!compatible.empty());
+      for (const int c : compatible) {
+        std::set<int> radars;
+        for (const int h : aircraft[static_cast<size_t>(c)]) radars.insert(groups[static_cast<size_t>(h)].radar);
+        if (radars.size() == 1) aircraft_loose[static_cast<size_t>(c)] = 1;
+      }
+    }
+    // Names in order of first plot (aircraft were made in that order).
+    for (size_t c = 0; c < aircraft.size(); ++c) {
+      const std::string name = c == 0 ? code : code + "." + std::to_string(c + 1);
+      if (aircraft_loose[c]) loose->insert(name);
+      if (c == 0) continue;
+      for (const int h : aircraft[c])
+        for (const size_t k : groups[static_cast<size_t>(h)].plots) (*ids)[k] = name;
+    }
+    splits += static_cast<long>(aircraft.size()) - 1;
   }
   return splits;
 }
@@ -445,20 +771,49 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
   AssociationResult result;
   std::vector<std::string> ids(plots.size());
   for (size_t k = 0; k < plots.size(); ++k) ids[k] = plots[k].id;
-  result.mode3a_splits = SplitMode3a(plots, &ids);
+  std::chrono::steady_clock::time_point clock = std::chrono::steady_clock::now();
+  // Every plot's ECEF under zero bias (the coarse gates).
+  std::vector<Eigen::Vector3d> x0(plots.size());
+  {
+    const double zero[kNumBiases] = {0, 0, 0, 0, 0, 0, 0};
+    for (size_t k = 0; k < plots.size(); ++k) x0[k] = PlotEcef(plots[k], zero);
+  }
+  VLOG(1) << "association: zero-bias positions " << Seconds(&clock) << " s";
+  std::set<std::string> loose;  // Mode 3/A aircraft associated as radar tracks
+  result.mode3a_splits = SplitMode3a(plots, x0, &ids, &loose);
+  result.mode3a_unresolved = static_cast<long>(loose.size());
+  VLOG(1) << "association: Mode 3/A split " << Seconds(&clock) << " s";
 
   // Tracks: per (radar, id).
+  std::vector<std::string> track_ids;  // per track, in order of first plot
+  std::vector<size_t> track_of_plot(plots.size());
   std::map<std::pair<int, std::string>, Track> tracks;
-  for (size_t k = 0; k < plots.size(); ++k) {
-    Track& t = tracks[{plots[k].radar, ids[k]}];
-    t.id = ids[k];
-    t.radar = plots[k].radar;
-    t.plots.push_back(static_cast<int>(k));
+  {
+    std::vector<std::unordered_map<std::string, size_t>> index_of(static_cast<size_t>(radar_count));
+    std::vector<Track> list;
+    for (size_t k = 0; k < plots.size(); ++k) {
+      auto& index = index_of[static_cast<size_t>(plots[k].radar)];
+      auto it = index.find(ids[k]);
+      if (it == index.end()) {
+        it = index.emplace(ids[k], list.size()).first;
+        list.emplace_back();
+        list.back().id = ids[k];
+        list.back().radar = plots[k].radar;
+        track_ids.push_back(ids[k]);
+      }
+      list[it->second].plots.push_back(static_cast<int>(k));
+      track_of_plot[k] = it->second;
+    }
+    for (Track& t : list) {
+      const std::pair<int, std::string> key(t.radar, t.id);
+      tracks.emplace(key, std::move(t));
+    }
   }
   for (auto& [key, t] : tracks) {
-    std::stable_sort(t.plots.begin(), t.plots.end(), [&](int a, int b) {
+    const auto earlier = [&](int a, int b) {
       return plots[static_cast<size_t>(a)].time_s < plots[static_cast<size_t>(b)].time_s;
-    });
+    };
+    if (!std::is_sorted(t.plots.begin(), t.plots.end(), earlier)) std::stable_sort(t.plots.begin(), t.plots.end(), earlier);
     std::vector<double> dt;
     for (size_t i = 1; i < t.plots.size(); ++i)
       dt.push_back(plots[static_cast<size_t>(t.plots[i])].time_s - plots[static_cast<size_t>(t.plots[i - 1])].time_s);
@@ -468,10 +823,18 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
       median = dt[dt.size() / 2];
     }
     t.max_gap_s = std::max(3.0 * median, 1e-3);
+    t.times.reserve(t.plots.size());
+    t.ranges.reserve(t.plots.size());
+    t.x0.reserve(t.plots.size());
+    for (const int k : t.plots) {
+      t.times.push_back(plots[static_cast<size_t>(k)].time_s);
+      t.ranges.push_back(plots[static_cast<size_t>(k)].measured.range);
+      t.x0.push_back(x0[static_cast<size_t>(k)]);
+    }
   }
   const auto is_track_id = [&](const Track& t) {
     const std::string prefix = radar_ids[static_cast<size_t>(t.radar)] + ":T";
-    return t.id.rfind(prefix, 0) == 0;
+    return t.id.rfind(prefix, 0) == 0 || loose.count(t.id) != 0;
   };
 
   // Union-find over track ids (radar-qualified names).
@@ -487,28 +850,67 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
     parent[t.id] = t.id;
     radars_of[t.id] = {t.radar};
   }
+  // Every pair of radars is associated on its own (in parallel, on up to
+  // the machine's cores: they share nothing but the plots, read only); the
+  // merges then follow in the order of the pairs, as if one after another.
+  struct Job {
+    int ra = 0, rb = 0;
+    std::vector<const Track*> ta, tb;
+    std::vector<std::pair<const Track*, const Track*>> anchors;
+    PairResult result;
+  };
+  std::vector<Job> jobs;
   for (int ra = 0; ra < radar_count; ++ra) {
     for (int rb = ra + 1; rb < radar_count; ++rb) {
-      std::vector<Track> ta, tb;
+      Job job;
+      job.ra = ra;
+      job.rb = rb;
       std::map<std::string, const Track*> known_a;
-      std::vector<std::pair<Track, Track>> anchors;
       for (const auto& [key, t] : tracks) {
-        if (t.radar == ra) (is_track_id(t) ? ta.push_back(t) : void(known_a[t.id] = &t));
+        if (t.radar == ra) (is_track_id(t) ? job.ta.push_back(&t) : void(known_a[t.id] = &t));
       }
       for (const auto& [key, t] : tracks) {
         if (t.radar != rb) continue;
         if (is_track_id(t)) {
-          tb.push_back(t);
+          job.tb.push_back(&t);
         } else if (known_a.count(t.id)) {
-          anchors.emplace_back(*known_a.at(t.id), t);
+          job.anchors.emplace_back(known_a.at(t.id), &t);
         }
       }
-      const PairResult pr = AssociatePair(plots, ra, rb, ta, tb, anchors);
+      jobs.push_back(std::move(job));
+    }
+  }
+  VLOG(1) << "association: tracks " << Seconds(&clock) << " s";
+  {
+    std::atomic<size_t> next{0};
+    const auto work = [&] {
+      for (size_t k = next++; k < jobs.size(); k = next++) {
+        Job& job = jobs[k];
+        job.result = AssociatePair(plots, job.ra, job.rb, job.ta, job.tb, job.anchors);
+        VLOG(1) << "association: " << radar_ids[static_cast<size_t>(job.ra)] << "-"
+                << radar_ids[static_cast<size_t>(job.rb)] << ": " << job.ta.size() << " x " << job.tb.size()
+                << " tracks, " << job.anchors.size() << " anchors, " << job.result.pairs.size() << " pairs, "
+                << job.result.iterations << " iterations";
+      }
+    };
+    const size_t threads =
+        std::min<size_t>(jobs.size(), std::max(1u, std::thread::hardware_concurrency()));
+    std::vector<std::thread> pool;
+    for (size_t k = 1; k < threads; ++k) pool.emplace_back(work);
+    work();
+    for (std::thread& t : pool) t.join();
+  }
+  VLOG(1) << "association: radar pairs " << Seconds(&clock) << " s";
+  for (const Job& job : jobs) {
+    const PairResult& pr = job.result;
+    const std::vector<const Track*>& ta = job.ta;
+    const std::vector<const Track*>& tb = job.tb;
+    {
       result.ambiguous_pairs += pr.ambiguous;
       result.iterations = std::max(result.iterations, pr.iterations);
       for (size_t k = 0; k < pr.pairs.size(); ++k) {
-        const std::string x = find(ta[static_cast<size_t>(pr.pairs[k].first)].id);
-        const std::string y = find(tb[static_cast<size_t>(pr.pairs[k].second)].id);
+        const std::string x = find(ta[static_cast<size_t>(pr.pairs[k].first)]->id);
+        const std::string y = find(tb[static_cast<size_t>(pr.pairs[k].second)]->id);
         if (x == y) continue;
         std::set<int> both = radars_of[x];
         bool conflict = false;
@@ -561,12 +963,20 @@ AssociationResult AssociatePlots(const std::vector<AssociationPlot>& plots, int 
     info[x] = t;
   }
   result.plot_ids.resize(plots.size());
+  std::vector<const std::string*> final_of_track(track_ids.size());
+  for (size_t t = 0; t < track_ids.size(); ++t) {
+    const auto it = final_of.find(track_ids[t]);
+    final_of_track[t] = it == final_of.end() ? &track_ids[t] : &it->second;
+  }
   std::set<std::string> listed;
+  std::vector<char> track_seen(track_ids.size(), 0);
   std::map<std::string, std::pair<double, std::string>> order_of;  // id -> (first plot time, smallest member)
   for (size_t k = 0; k < plots.size(); ++k) {
-    const auto it = final_of.find(ids[k]);
-    result.plot_ids[k] = it == final_of.end() ? ids[k] : it->second;
-    const std::string& id = result.plot_ids[k];
+    const std::string& id = *final_of_track[track_of_plot[k]];
+    result.plot_ids[k] = id;
+    // A target's first plot is the first plot of one of its tracks.
+    if (track_seen[track_of_plot[k]]) continue;
+    track_seen[track_of_plot[k]] = 1;
     if (!listed.insert(id).second) continue;
     order_of[id] = {plots[k].time_s, info.count(id) ? info.at(id).members.front() : id};
     if (info.count(id)) {
