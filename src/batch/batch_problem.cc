@@ -5,6 +5,7 @@
 #include <glog/logging.h>
 
 #include "batch/attitude_cache.h"
+#include "batch/fixed_point_acceleration.h"
 #include "batch/information.h"
 #include "batch/pairwise_linearisation.h"
 #include "batch/ml_normal_equations.h"
@@ -483,6 +484,8 @@ ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Opt
   double last_step = 0.0;
   double relaxation = 1.0;
   pairwise_outer_iterations_ = 0;
+  AndersonAcceleration acceleration(kPairwiseAccelerationMemory);
+  bool accelerated = false;  // the current iterate was extrapolated
   // BatchOptions::max_iterations bounds the LM iterations of all the
   // outer iterations together.
   int lm_iterations = 0;
@@ -511,32 +514,50 @@ ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Opt
     if (!summary.IsSolutionUsable()) break;
     polish_ = PolishMinimum(problem_.get(), options_.threads);
     const int n = kNumBiases * static_cast<int>(biases_.size());
-    Eigen::VectorXd delta(n);
+    Eigen::VectorXd x(n), g(n);
     for (size_t r = 0; r < biases_.size(); ++r)
-      for (int b = 0; b < kNumBiases; ++b) delta[kNumBiases * r + b] = biases_[r][b] - before[r][b];
-    const double step = std::sqrt(std::max(0.0, delta.dot((info.data + info.prior) * delta)));
+      for (int b = 0; b < kNumBiases; ++b) {
+        x[kNumBiases * r + b] = before[r][b];
+        g[kNumBiases * r + b] = biases_[r][b];
+      }
+    const Eigen::MatrixXd metric = info.data + info.prior;
+    const Eigen::VectorXd delta = g - x;
+    const double step = std::sqrt(std::max(0.0, delta.dot(metric * delta)));
     // Near the fixed point the map contracts and the full step is taken.
     // Where it does not (gross errors: a pair of plots of two targets fuses
     // to a point of neither), a step longer than the last is halved, and
     // the relaxation stays until the steps shrink again.
     // (Only steps of more than 1 σ: below, rounding and the contraction's
     // own wobble decide which of two tiny steps is the longer.)
+    // A step that grew after an accelerated one (x extrapolated from the
+    // history, fixed_point_acceleration.h) only restarts the history from
+    // here: the plain step decides.
+    const bool grew = outer > 0 && step > last_step;
     if (step <= 1.0) {
       relaxation = 1.0;
-    } else if (outer > 0 && step > last_step) {
+    } else if (grew && !accelerated) {
       relaxation = std::max(relaxation / 2, 1.0 / 64);
     }
-    if (relaxation < 1.0) {
-      for (size_t r = 0; r < biases_.size(); ++r)
-        for (int b = 0; b < kNumBiases; ++b)
-          if (!fixed_[r][b]) biases_[r][b] = before[r][b] + relaxation * (biases_[r][b] - before[r][b]);
+    converged = step < kPairwiseFixedPointTolerance;
+    if (grew || relaxation < 1.0) acceleration.Reset();
+    // The next iterate: F(x) itself (biases_) when converged, else the
+    // relaxed step or the accelerated one.
+    Eigen::VectorXd next = g;
+    accelerated = false;
+    if (!converged) {
+      if (relaxation < 1.0) {
+        next = x + relaxation * (g - x);
+      } else if (options_.pairwise_accelerate) {
+        next = acceleration.Next(x, g, metric);
+        accelerated = acceleration.history() > 1;
+      }
     }
+    for (size_t r = 0; r < biases_.size(); ++r)
+      for (int b = 0; b < kNumBiases; ++b)
+        if (!fixed_[r][b]) biases_[r][b] = next[kNumBiases * r + b];
     last_step = step;
     Relinearise();
-    if (step < kPairwiseFixedPointTolerance) {
-      converged = true;
-      break;
-    }
+    if (converged) break;
   }
   solved_ = true;
   if (attitude_cache_) attitude_cache_->Update();

@@ -115,8 +115,13 @@ PairwiseGeometry ParsePairwiseGeometry(const std::string& s);  // throws InputEr
 // the prior), is below kPairwiseFixedPointTolerance² (a step of 1e-8 σ);
 // a problem that does not get there in kMaxPairwiseOuterIterations is
 // reported as not converged.
+// The iteration is Anderson-accelerated (batch/fixed_point_acceleration.h:
+// the same fixed point in about half the re-linearisations) with the last
+// kPairwiseAccelerationMemory differences, unless
+// BatchOptions::pairwise_accelerate is false (the plain iteration).
 inline constexpr double kPairwiseFixedPointTolerance = 1e-8;
 inline constexpr int kMaxPairwiseOuterIterations = 100;
+inline constexpr int kPairwiseAccelerationMemory = 5;
 
 // Elevation above which the ABCM is not used: its equivalent errors grow as
 // tan ε (eqs. 4-5, 1/(x² + y²)) and its neglected second-order terms as
@@ -140,6 +145,9 @@ struct BatchOptions {
   double loss_scale = 3.0;
   double abcm_max_elevation_deg = kDefaultAbcmMaxElevationDeg;
   PairwiseGeometry pairwise_geometry = PairwiseGeometry::kFused;  // Formulation::kPairwise only
+  // Fused geometry: accelerate the outer iteration (same fixed point; false:
+  // the plain iteration, which the tests compare against).
+  bool pairwise_accelerate = true;
   TrajectoryOptions trajectory;  // Formulation::kTrajectory only
   // Per-solve log lines (Ceres' brief report, the result's warnings) at
   // INFO / WARNING (true) or VLOG(1) (false: inside a study,

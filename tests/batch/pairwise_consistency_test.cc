@@ -27,6 +27,7 @@
 
 #include <gtest/gtest.h>
 
+#include "batch/batch_problem.h"
 #include "batch/calibrate.h"
 #include "batch/information.h"
 #include "batch/pairwise_linearisation.h"
@@ -193,6 +194,43 @@ TEST_P(StartDoesNotMatter, PriorMeanOrTruth) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, StartDoesNotMatter, ::testing::Values(ModelKind::kRotation, ModelKind::kAbcm),
+                         [](const auto& info) { return std::string(ModelName(info.param)); });
+
+// The accelerated outer iteration (batch/fixed_point_acceleration.h) finds
+// the plain iteration's fixed point: both stop at a step below 1e-8 σ of a
+// map contracting by ~0.05, so each is within ~1e-9 σ of the fixed point;
+// 1e-7 σ leaves room for a contraction up to 0.9. Both models, two and
+// three radars, and in fewer re-linearisations (outer iterations).
+class AccelerationKeepsTheFixedPoint : public ::testing::TestWithParam<ModelKind> {};
+
+TEST_P(AccelerationKeepsTheFixedPoint, SameEstimate) {
+  Problem rich = WithTargets(Chen2012(), 30, 150);
+  for (const Problem& p : {Chen2012(), WithThirdRadar(Chen2012()), rich}) {
+    const SimulatedRun run = Simulate(p, 3, SimulationOptions{});
+    const CalibrationData data = PrepareCalibrationData(run.plots, run.sensors);
+    BatchOptions plain = Options(Formulation::kPairwise, GetParam());
+    plain.pairwise_accelerate = false;
+    const BatchOptions accelerated = Options(Formulation::kPairwise, GetParam());
+    ASSERT_TRUE(accelerated.pairwise_accelerate);
+    const auto start = PriorMeans(data, run.sensors);
+    BatchProblem bp_plain(data, run.sensors, plain, start);
+    BatchProblem bp_fast(data, run.sensors, accelerated, start);
+    ASSERT_EQ(bp_plain.Solve().termination_type, ceres::CONVERGENCE);
+    ASSERT_EQ(bp_fast.Solve().termination_type, ceres::CONVERGENCE);
+    EXPECT_LE(bp_fast.pairwise_outer_iterations(), bp_plain.pairwise_outer_iterations());
+    const CalibrationResult r = RunBatch(data, run.sensors, plain, true, start);
+    for (int i = 0; i < r.space.size(); ++i) {
+      const auto s = r.Std(i);
+      ASSERT_TRUE(s) << r.space.names[i];
+      const int radar = r.space.radar[i], bias = r.space.bias[i];
+      EXPECT_NEAR(bp_fast.biases()[radar][bias], bp_plain.biases()[radar][bias], 1e-7 * *s)
+          << p.radars.size() << " radars, " << p.targets.size() << " targets, " << r.space.names[i];
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, AccelerationKeepsTheFixedPoint,
+                         ::testing::Values(ModelKind::kRotation, ModelKind::kAbcm),
                          [](const auto& info) { return std::string(ModelName(info.param)); });
 
 struct Pairing {

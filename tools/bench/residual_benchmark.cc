@@ -144,7 +144,8 @@ void BM_PairwiseAnalyticCost(benchmark::State& s) { Pairwise(s, false, false); }
 void PairwiseAccumulate(benchmark::State& state, bool jacobians) {
   const bool abcm = state.range(0) != 0, sway = state.range(1) != 0;
   const Fixture& x = GetFixture(sway);
-  PairwiseNormalEquations all(x.in->data, abcm ? ModelKind::kAbcm : ModelKind::kRotation, 1);
+  PairwiseNormalEquations all(x.in->data, abcm ? ModelKind::kAbcm : ModelKind::kRotation, 1,
+                              /*fused=*/false);  // the measured geometry: fixed whitening
   for (size_t i = 0; i < x.pairs.size(); ++i) all.AddPair(x.pairs[i].first, x.pairs[i].second, x.whitening[i]);
   all.Finish();
   std::vector<const double*> b;
