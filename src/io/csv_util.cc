@@ -259,6 +259,20 @@ CsvReader::CsvReader(const std::string& path, size_t block_bytes) : path_(path) 
     const int error = errno;
     throw InputError(InputErrorMessage(path, 0, "", std::string("cannot open: ") + std::strerror(error)));
   }
+  // The destructor does not run when the constructor throws: the
+  // descriptor is closed here then (an empty file or a bad header opened
+  // and leaked one per call; the fuzzers ran out of descriptors).
+  try {
+    ReadHeader(block_bytes);
+  } catch (...) {
+    ::close(fd_);
+    fd_ = -1;
+    throw;
+  }
+}
+
+void CsvReader::ReadHeader(size_t block_bytes) {
+  const std::string& path = path_;
   // A regular file gets a buffer of its size (when smaller than a block);
   // anything else (a pipe, a device) a whole block.
   capacity_ = kBlockBytes;

@@ -195,6 +195,7 @@ class CsvReader {
   [[noreturn]] void Fail(const std::string& column_name, const std::string& what) const;
 
  private:
+  void ReadHeader(size_t block_bytes);  // the constructor's part after the open
   // Moves the unread bytes to the front of the buffer and reads on until
   // the buffer is full or the file ends; sets complete_ after the last
   // whole line. False when nothing is left.

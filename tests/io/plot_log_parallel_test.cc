@@ -485,3 +485,34 @@ TEST(PlotLogParallel, LinesSplitAsIoLineReaderSplitThem) {
 
 }  // namespace
 }  // namespace radreg
+
+namespace radreg {
+namespace {
+
+int OpenDescriptors() {
+  int n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator("/proc/self/fd")) ++n;
+  return n;
+}
+
+// A file refused while its header is read (empty, a column named twice)
+// leaves no descriptor open: the constructor that throws closes it (it
+// leaked one per call, and the fuzzers ran out of descriptors).
+TEST(CsvReaderDescriptors, RefusedFilesLeaveNoDescriptorOpen) {
+  ::radreg::testing::TempDir tmp;
+  const std::string empty = ::radreg::testing::WriteText(tmp, "empty.csv", "");
+  const std::string twice = ::radreg::testing::WriteText(tmp, "twice.csv", "time_s,time_s\n1,2\n");
+  const std::string bad_row = ::radreg::testing::WriteText(
+      tmp, "bad.csv", "time_s,radar,target,range_m,azimuth_deg,elevation_deg,lat_deg,lon_deg,height_m\nx\n");
+  const int before = OpenDescriptors();
+  for (int i = 0; i < 50; ++i) {
+    EXPECT_THROW(CsvReader r(empty), InputError);
+    EXPECT_THROW(CsvReader r(twice), InputError);
+    EXPECT_THROW(ReadPlotLog(empty), InputError);
+    EXPECT_THROW(ReadPlotLog(bad_row), InputError);
+  }
+  EXPECT_EQ(OpenDescriptors(), before);
+}
+
+}  // namespace
+}  // namespace radreg
