@@ -4,6 +4,37 @@
 
 namespace radreg {
 
+std::vector<DerivedQuantity> DerivedQuantities(const CalibrationResult& r) {
+  std::vector<DerivedQuantity> out;
+  const int n = r.space.size();
+  for (size_t k = 0; k < r.radar_ids.size(); ++k) {
+    const BiasVector& b = r.biases[k];
+    const auto make = [&](const char* short_name, double value) {
+      DerivedQuantity d;
+      d.short_name = short_name;
+      d.radar = r.radar_ids[k];
+      d.name = d.radar + "." + short_name;
+      d.value = value;
+      d.c = Eigen::VectorXd::Zero(n);
+      return d;
+    };
+    const auto term = [&](DerivedQuantity* d, int bias, double coefficient) {
+      if (const int i = r.space.Find(k, bias); i >= 0) d->c[i] = coefficient, d->any_free = true;
+    };
+    DerivedQuantity a = make("azimuth_minus_yaw_deg", RadToDeg(b[kAzimuth] - b[kYaw]));
+    term(&a, kAzimuth, kRadToDeg);
+    term(&a, kYaw, -kRadToDeg);
+    out.push_back(a);
+    const double rbar = r.mean_range_m[k];
+    DerivedQuantity g = make("gross_range_m", b[kRange] + b[kRangeGain] * rbar);
+    g.at_range_m = rbar;
+    term(&g, kRange, 1.0);
+    term(&g, kRangeGain, rbar);
+    out.push_back(g);
+  }
+  return out;
+}
+
 std::vector<ReportedQuantity> ReportedQuantities(const CalibrationResult& r) {
   std::vector<ReportedQuantity> out;
   const auto parameter_std = [&](int i) -> std::optional<double> {
@@ -38,37 +69,16 @@ std::vector<ReportedQuantity> ReportedQuantities(const CalibrationResult& r) {
       out.push_back(q);
     }
   }
-  const int n = r.space.size();
-  for (size_t k = 0; k < r.radar_ids.size(); ++k) {
-    const BiasVector& b = r.biases[k];
-    const double rbar = r.mean_range_m[k];
-    struct Term {
-      int bias;
-      double coefficient;  // internal units -> file units
-    };
-    const auto add = [&](const char* short_name, double value, std::initializer_list<Term> terms) {
-      ReportedQuantity q;
-      q.short_name = short_name;
-      q.name = r.radar_ids[k] + "." + short_name;
-      q.radar = r.radar_ids[k];
-      q.value = value;
-      q.derived = true;
-      Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
-      bool any_free = false;
-      for (const Term& t : terms) {
-        if (const int i = r.space.Find(k, t.bias); i >= 0) c[i] = t.coefficient, any_free = true;
-      }
-      if (!any_free) {
-        q.std = 0.0;
-        q.determined_by = "fixed";
-      } else {
-        q.std = r.posterior.Std(c);
-        q.determined_by = r.data_only.Std(c) ? "data" : "prior";
-      }
-      out.push_back(q);
-    };
-    add("azimuth_minus_yaw_deg", RadToDeg(b[kAzimuth] - b[kYaw]), {{kAzimuth, kRadToDeg}, {kYaw, -kRadToDeg}});
-    add("gross_range_m", b[kRange] + b[kRangeGain] * rbar, {{kRange, 1.0}, {kRangeGain, rbar}});
+  for (const DerivedQuantity& d : DerivedQuantities(r)) {
+    ReportedQuantity q;
+    q.name = d.name;
+    q.short_name = d.short_name;
+    q.radar = d.radar;
+    q.value = d.value;
+    q.derived = true;
+    q.std = d.Std(r.posterior);
+    q.determined_by = !d.any_free ? "fixed" : d.Std(r.data_only) ? "data" : "prior";
+    out.push_back(q);
   }
   return out;
 }

@@ -30,6 +30,28 @@ struct ReportedQuantity {
   bool IncludesData() const { return determined_by == "data" || determined_by == "data+prior"; }
 };
 
+// A derived quantity (SPEC §5.4 `derived`) as a linear combination of the
+// free parameters: value (file units) and coefficients c (internal units ->
+// file units folded in), so that its std is that of cᵀx; the held parts
+// are constants.
+struct DerivedQuantity {
+  std::string name;        // "R1.gross_range_m"
+  std::string short_name;  // "gross_range_m"
+  std::string radar;
+  double value = 0.0;
+  Eigen::VectorXd c;
+  std::optional<double> at_range_m;  // the gross range's r̄
+  bool any_free = false;
+
+  std::optional<double> Std(const PosteriorCovariance& p) const {
+    if (!any_free) return 0.0;
+    return p.Std(c);
+  }
+};
+
+// Per radar: azimuth_minus_yaw_deg, then gross_range_m at its mean range.
+std::vector<DerivedQuantity> DerivedQuantities(const CalibrationResult& result);
+
 // In report order: per radar its seven biases and its clock offset (where
 // estimated or held off zero), then the derived quantities of every radar.
 std::vector<ReportedQuantity> ReportedQuantities(const CalibrationResult& result);

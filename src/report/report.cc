@@ -17,46 +17,6 @@ using nlohmann::json;
 
 json Number(std::optional<double> v) { return v ? json(*v) : json(nullptr); }
 
-// Coefficients (internal units) of a derived quantity over the free
-// parameters; the fixed parts are constants and add no variance.
-struct Derived {
-  std::string name;
-  double value = 0.0;  // file units
-  Eigen::VectorXd c;   // internal units -> file units folded in
-  std::optional<double> at_range_m;
-  bool any_free = false;
-};
-
-std::vector<Derived> DerivedQuantities(const CalibrationResult& r) {
-  std::vector<Derived> out;
-  const int n = r.space.size();
-  for (size_t k = 0; k < r.radar_ids.size(); ++k) {
-    const BiasVector& b = r.biases[k];
-    Derived d;
-    d.name = r.radar_ids[k] + ".azimuth_minus_yaw_deg";
-    d.value = RadToDeg(b[kAzimuth] - b[kYaw]);
-    d.c = Eigen::VectorXd::Zero(n);
-    if (int i = r.space.Find(k, kAzimuth); i >= 0) d.c[i] = kRadToDeg, d.any_free = true;
-    if (int i = r.space.Find(k, kYaw); i >= 0) d.c[i] = -kRadToDeg, d.any_free = true;
-    out.push_back(d);
-    Derived g;
-    const double rbar = r.mean_range_m[k];
-    g.name = r.radar_ids[k] + ".gross_range_m";
-    g.value = b[kRange] + b[kRangeGain] * rbar;
-    g.at_range_m = rbar;
-    g.c = Eigen::VectorXd::Zero(n);
-    if (int i = r.space.Find(k, kRange); i >= 0) g.c[i] = 1.0, g.any_free = true;
-    if (int i = r.space.Find(k, kRangeGain); i >= 0) g.c[i] = rbar, g.any_free = true;
-    out.push_back(g);
-  }
-  return out;
-}
-
-std::optional<double> DerivedStd(const CalibrationResult& r, const Derived& d) {
-  if (!d.any_free) return 0.0;
-  return r.posterior.Std(d.c);
-}
-
 std::optional<double> ParameterStd(const CalibrationResult& r, int radar, int bias) {
   const int i = r.space.Find(radar, bias);
   if (i < 0) return 0.0;  // fixed: held, no uncertainty from the data
@@ -190,8 +150,8 @@ json ReportToJson(const CalibrationResult& r, const ReportContext& c) {
     }
     j["estimates"] = est;
     json der = json::object();
-    for (const Derived& d : DerivedQuantities(r)) {
-      json e = {{"value", d.value}, {"std", Number(DerivedStd(r, d))}};
+    for (const DerivedQuantity& d : DerivedQuantities(r)) {
+      json e = {{"value", d.value}, {"std", Number(d.Std(r.posterior))}};
       if (d.at_range_m) e["at_range_m"] = *d.at_range_m;
       der[d.name] = e;
     }
@@ -383,8 +343,8 @@ std::string FormatReportTable(const CalibrationResult& r, const ReportContext& c
       o << verdict(r.radar_ids[k] + "." + kTimeOffsetFileName) << "\n";
     }
   }
-  for (const Derived& d : DerivedQuantities(r)) {
-    const auto s = DerivedStd(r, d);
+  for (const DerivedQuantity& d : DerivedQuantities(r)) {
+    const auto s = d.Std(r.posterior);
     const bool gross = d.at_range_m.has_value();
     std::snprintf(line, sizeof line, "%-26s %14s %12s", d.name.c_str(),
                   gross ? Fmt("%.3f", d.value).c_str() : Fmt("%.5f", d.value).c_str(),
