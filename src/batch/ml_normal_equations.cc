@@ -10,6 +10,7 @@
 #include "batch/parallel_for.h"
 #include "residuals/analytic_models.h"
 #include "residuals/attitude_rotation.h"
+#include "model/direction.h"
 #include "residuals/ml_residual.h"
 
 namespace radreg {
@@ -18,6 +19,13 @@ namespace {
 // Groups per chunk of the parallel accumulation (fixed: the rounding does
 // not depend on the number of threads).
 constexpr long kGroupsPerChunk = 2048;
+
+// A group with more plots in zenith doubt than this starts from its plain
+// mean only (2^3 starts at most per group).
+constexpr int kMaxDoubtfulReadings = 3;
+
+// As batch/zenith_branch.h: a reading is possible within this many σε.
+constexpr double kZenithNoiseSigmas = 5.0;
 
 // One plot of a group at a target position: whitened residual e, ∂e/∂t
 // and (optionally) ∂e/∂β of its radar's slot.
@@ -73,6 +81,47 @@ Eigen::Matrix3d InverseOrPseudoInverse(const Eigen::Matrix3d& a) {
   if (scale > 0.0 && a.determinant() > 1e-12 * scale * scale * scale) return a.inverse();
   return a.completeOrthogonalDecomposition().pseudoInverse();
 }
+
+// Whether H_xx = Σ J_xᵀJ_x is too ill-conditioned to be formed: its
+// product squares J_x's condition number, so below a determinant of 1e-10
+// of scale³ (a condition beyond ~1e8; a group of two lines of sight at
+// 150 km has ~1e-6) its small eigenvalues are lost in the rounding of the
+// large ones, and Hbx H_xx⁻¹ Hxb with them. It happens next to a radar's
+// vertical axis, where ∂θ/∂x grows as 1/(r cos ε) without bound: a
+// target within micrometres of the axis gave eigenvalues of H_xx of 1e15
+// and a rounded 0, and a Schur complement with scaled eigenvalues of -0.38.
+bool IllConditioned(const Eigen::Matrix3d& a) {
+  const double scale = a.diagonal().maxCoeff();
+  return !(scale > 0.0 && a.determinant() > 1e-10 * scale * scale * scale);
+}
+
+// An ill-conditioned group's target least squares from the Householder QR
+// of its stacked J_x (3n x 3), never forming J_xᵀJ_x: Q's columns span J_x's
+// range, so the projection of e and J_b on it is exact to rounding of J_x,
+// not of its square. Mathematically the same as H_xx⁻¹: Q Qᵀ = J_x H_xx⁻¹ J_xᵀ.
+struct StackedTarget {
+  Eigen::MatrixXd q;    // 3n x 3, orthonormal
+  Eigen::Vector3d qte;  // Qᵀ e
+  Eigen::Matrix3d r;    // J_x = Q R
+  bool full_rank = false;
+
+  void Factor(const PlotTerms* terms, int n) {
+    Eigen::MatrixXd jx(3 * n, 3);
+    Eigen::VectorXd e(3 * n);
+    for (int k = 0; k < n; ++k) {
+      jx.middleRows<3>(3 * k) = terms[k].jx;
+      e.segment<3>(3 * k) = terms[k].e;
+    }
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(jx);
+    q = qr.householderQ() * Eigen::MatrixXd::Identity(3 * n, 3);
+    r = qr.matrixQR().topLeftCorner<3, 3>().triangularView<Eigen::Upper>();
+    qte = q.transpose() * e;
+    const double rmax = r.diagonal().cwiseAbs().maxCoeff();
+    full_rank = rmax > 0.0 && r.diagonal().cwiseAbs().minCoeff() > 1e-14 * rmax;
+  }
+  // The Gauss-Newton step, argmin |J_x dx + e|.
+  Eigen::Vector3d Step() const { return r.triangularView<Eigen::Upper>().solve(-qte); }
+};
 
 }  // namespace
 
@@ -149,62 +198,154 @@ NormalEquations MlNormalEquations::AccumulateModel(double const* const* bias, bo
       auto evaluate = [&](const Eigen::Vector3d& t, PlotTerms* into) {
         return EvaluateGroup<Model>(plots, n, t, bias, rotations, jacobians, into);
       };
+      // The position a plot implies at these biases, in its plain reading
+      // or read as the raw measurement the radar folded (model/direction.h).
+      auto implied = [&](const Plot& pg, bool unfolded) -> Eigen::Vector3d {
+        if (!unfolded)
+          return pg.ecef_from_enu * Model::EnuFromPlot(pg, bias[pg.slot], &rotations[pg.slot], nullptr) -
+                 pg.anchor_from_radar;
+        Plot q = pg;
+        UnfoldedReading(pg.measured.azimuth, pg.measured.elevation, &q.measured.azimuth, &q.measured.elevation);
+        return q.ecef_from_enu * Model::EnuFromPlot(q, bias[q.slot], &rotations[q.slot], nullptr) -
+               q.anchor_from_radar;
+      };
+      Eigen::Matrix3d a;
+      Eigen::Vector3d b;
+      Eigen::Matrix3d a_inv;
+      StackedTarget stacked;
+      // From t: the inner Gauss-Newton to the target's minimum for these
+      // biases; leaves terms, a, b, a_inv at the result.
+      auto solve_from = [&](Eigen::Vector3d* t, int iterations) {
+        double cost = evaluate(*t, terms.data());
+        TargetNormalEquations(terms.data(), n, &a, &b);
+        a_inv = InverseOrPseudoInverse(a);
+        InnerGaussNewton(
+            iterations, t, &cost,
+            [&](double* predicted) {
+              if (IllConditioned(a)) {
+                stacked.Factor(terms.data(), n);
+                if (stacked.full_rank) {
+                  *predicted = stacked.qte.squaredNorm();
+                  return Eigen::Vector3d(stacked.Step());
+                }
+              }
+              const Eigen::Vector3d step = -(a_inv * b);
+              *predicted = -b.dot(step);
+              return step;
+            },
+            [&](const Eigen::Vector3d& t1) { return evaluate(t1, trial.data()); },
+            [&]() {
+              std::swap(terms, trial);
+              TargetNormalEquations(terms.data(), n, &a, &b);
+              a_inv = InverseOrPseudoInverse(a);
+            });
+        return cost;
+      };
       // The target for these biases: Gauss-Newton from the mean of the
       // positions the plots imply (or from the last solution at the very
       // same biases: the Jacobian evaluation that follows an accepted
       // step's cost evaluation), so the result is a function of β alone.
       Eigen::Vector3d t;
+      double cost;
       if (at_anchors) {
         t.setZero();
+        cost = solve_from(&t, 0);
       } else if (same_point) {
+        // At the very same biases the last solution is final: the same bits
+        // as the evaluation that found it.
         t = targets_[g];
+        cost = solve_from(&t, 0);
       } else {
         // A plot within |Δε| (and 3σε) of the zenith may have been folded
-        // (model/direction.h): its inversion is then on the wrong side of the
-        // zenith, a start in the other branch's basin; the other plots of
-        // the group, when there are any, start the target alone.
+        // (model/direction.h): its inversion is then on the wrong side of
+        // the zenith, a start in the other branch's basin; the other plots
+        // of the group, when there are any, start the target alone.
         Eigen::Vector3d sum = Eigen::Vector3d::Zero();
         int used = 0;
+        unsigned doubtful = 0;  // bit k: plot k admits both readings
         for (int pass = 0; pass < 2 && used == 0; ++pass) {
           for (int k = 0; k < n; ++k) {
             const Plot& pg = plots[k];
+            if (pass == 0 && k < 32 &&
+                AdmissibleReadings(pg.measured.elevation, bias[pg.slot][kElevation],
+                                   kZenithNoiseSigmas * pg.sigma[2]) == DirectionReadings::kBoth)
+              doubtful |= 1u << k;
             if (pass == 0 && std::abs(pg.measured.elevation) >
                                  kPi / 2 - std::abs(bias[pg.slot][kElevation]) - 3.0 * pg.sigma[2])
               continue;
-            sum += pg.ecef_from_enu * Model::EnuFromPlot(pg, bias[pg.slot], &rotations[pg.slot], nullptr) -
-                   pg.anchor_from_radar;
+            sum += implied(pg, false);
             ++used;
           }
         }
         t = sum / used;
+        cost = solve_from(&t, kMaxTargetIterations);
+        // Near the zenith the group's cost has a minimum per reading of its
+        // doubtful plots (a target and its mirror image), and a false
+        // stationary point on the radar's vertical axis, where the azimuth
+        // is undefined and its derivative unbounded: the Gauss-Newton
+        // information there is rounding, not information. Start also from
+        // every combination of readings (at most 2^3) and keep the lowest
+        // minimum: the group's maximum likelihood, a function of β alone.
+        if (doubtful != 0 && __builtin_popcount(doubtful) <= kMaxDoubtfulReadings) {
+          Eigen::Vector3d best_t = t;
+          double best_cost = cost;
+          for (unsigned combo = 0; combo <= doubtful; ++combo) {
+            if ((combo & ~doubtful) != 0) continue;  // only subsets of the doubtful plots
+            Eigen::Vector3d start = Eigen::Vector3d::Zero();
+            for (int k = 0; k < n; ++k) start += implied(plots[k], k < 32 && ((combo >> k) & 1u));
+            Eigen::Vector3d t1 = start / n;
+            const double c1 = solve_from(&t1, kMaxTargetIterations);
+            if (c1 < best_cost) {
+              best_cost = c1;
+              best_t = t1;
+            }
+          }
+          t = best_t;
+          cost = solve_from(&t, 0);
+        }
       }
-      double cost = evaluate(t, terms.data());
-      Eigen::Matrix3d a;
-      Eigen::Vector3d b;
-      TargetNormalEquations(terms.data(), n, &a, &b);
-      Eigen::Matrix3d a_inv = InverseOrPseudoInverse(a);
-      // At the very same biases the last solution is final: the same bits
-      // as the evaluation that found it.
-      const int iterations = at_anchors || same_point ? 0 : kMaxTargetIterations;
-      InnerGaussNewton(
-          iterations, &t, &cost,
-          [&](double* predicted) {
-            const Eigen::Vector3d step = -(a_inv * b);
-            *predicted = -b.dot(step);
-            return step;
-          },
-          [&](const Eigen::Vector3d& t1) { return evaluate(t1, trial.data()); },
-          [&]() {
-            std::swap(terms, trial);
-            TargetNormalEquations(terms.data(), n, &a, &b);
-            a_inv = InverseOrPseudoInverse(a);
-          });
       if (!at_anchors) targets_[g] = t;
+      const bool ill_conditioned = IllConditioned(a);
+      if (ill_conditioned) stacked.Factor(terms.data(), n);
       // The group's cost at its optimal target, to second order from the
-      // last iterate: s - bᵀ H_xx⁻¹ b, the constant of the reduced model.
+      // last iterate: s - bᵀ H_xx⁻¹ b (= s - |Qᵀe|²), the constant of the
+      // reduced model.
       const Eigen::Vector3d y = a_inv * b;
-      out.AddCost(std::max(cost - b.dot(y), 0.0));
+      out.AddCost(std::max(cost - (ill_conditioned ? stacked.qte.squaredNorm() : b.dot(y)), 0.0));
       if (!jacobians) continue;
+      if (ill_conditioned) {
+        // The same Schur complement from the projection P = I - Q Qᵀ: the
+        // projected Jacobian P J_b (and P e) formed explicitly, then its Gram
+        // matrix, which is positive semi-definite by construction. Next to
+        // the axis J_b's azimuth rows are as large as J_x's (∂θ/∂β grows as
+        // 1/cos ε too), so J_bᵀJ_b - (QᵀJ_b)ᵀ(QᵀJ_b) would cancel terms of
+        // 1e20 and keep their rounding.
+        std::vector<int> columns(slots, -1);  // slot -> its first column in the group's J_b
+        int width = 0;
+        for (int i = 0; i < n; ++i)
+          if (columns[terms[i].slot] < 0) {
+            columns[terms[i].slot] = width;
+            width += kNumBiases;
+          }
+        Eigen::MatrixXd pjb = Eigen::MatrixXd::Zero(3 * n, width);
+        Eigen::VectorXd pe(3 * n);
+        for (int i = 0; i < n; ++i) {
+          pjb.block<3, kNumBiases>(3 * i, columns[terms[i].slot]) = terms[i].jb;
+          pe.segment<3>(3 * i) = terms[i].e;
+        }
+        pjb -= stacked.q * (stacked.q.transpose() * pjb);
+        pe -= stacked.q * stacked.qte;
+        const Eigen::MatrixXd h = pjb.transpose() * pjb;
+        const Eigen::VectorXd gr = pjb.transpose() * pe;
+        for (int s1 = 0; s1 < slots; ++s1) {
+          if (columns[s1] < 0) continue;
+          out.g[s1].noalias() += gr.segment<kNumBiases>(columns[s1]);
+          for (int s2 = s1; s2 < slots; ++s2)
+            if (columns[s2] >= 0)
+              out.H(s1, s2).noalias() += h.block<kNumBiases, kNumBiases>(columns[s1], columns[s2]);
+        }
+        continue;
+      }
       // The Schur complement of the target block (Kaufman's reduced
       // Gauss-Newton matrix and gradient).
       for (int i = 0; i < n; ++i) {

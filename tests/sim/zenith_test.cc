@@ -8,7 +8,10 @@
 
 #include <gtest/gtest.h>
 
+#include "batch/batch_problem.h"
 #include "batch/calibrate.h"
+#include "batch/covariance.h"
+#include "batch/information.h"
 #include "io/plot_log.h"
 #include "io/sensors_io.h"
 #include "model/angles.h"
@@ -123,6 +126,47 @@ TEST(Zenith, FoldedPlotsNoiseFreeRecovery) {
     std::printf("%s: %d folded plots, worst relative error %.2e, cost %.2e\n", FormulationName(f), folded, worst,
                 r.cost);
   }
+}
+
+// Noisy plots around the pass over R1 (Δε = 2°: within 2° of the zenith a
+// report admits both readings). Next to R1's vertical axis the azimuth is
+// undefined and ∂θ/∂x, ∂θ/∂β grow as 1/(r cos ε): where a group's target
+// lies within micrometres of the axis (a minimum of the per-instant ML
+// there, or a false stationary point of its inner solve), H_xx = J_xᵀJ_x had
+// eigenvalues of 1e15 and a rounded 0, and the Schur complement computed
+// from its inverse was rounding: the summed data information had scaled
+// eigenvalues down to -0.75, and with every bias under a proper prior the
+// posterior reported null directions, every std missing. Such groups are
+// now projected with the QR of J_x (batch/ml_normal_equations.cc), and the
+// inner solve starts from every reading of the doubtful plots.
+// A sum of Gauss-Newton matrices is positive semi-definite: its smallest
+// scaled eigenvalue is rounding, |λ| ≲ 1e-12 (the scaled sum's entries are
+// O(1)); -1e-9 leaves three orders for the sum's length.
+TEST(Zenith, NoisyPassOverheadKeepsTheInformationPositive) {
+  Problem p = OverheadProblem();
+  p.scans = 1600;
+  const Sensors s = p.ToSensors();  // chen2012's priors on every bias
+  int doubtful_runs = 0;
+  for (int run = 0; run < 8; ++run) {
+    const SimulatedRun sim = Simulate(p, run, SimulationOptions{});
+    const CalibrationData data = PrepareCalibrationData(sim.plots, s);
+    BatchOptions o;
+    o.formulation = Formulation::kMl;
+    const CalibrationResult r = RunBatch(data, s, o, true, PriorMeans(data, s));
+    ASSERT_TRUE(r.converged) << "run " << run << ": " << r.termination;
+    EXPECT_EQ(r.posterior.null_dimension(), 0) << "run " << run << ": a proper prior leaves no null direction";
+    for (int i = 0; i < r.space.size(); ++i) EXPECT_TRUE(r.Std(i).has_value()) << "run " << run << " parameter " << i;
+    BatchProblem bp(data, s, o, PriorMeans(data, s));
+    bp.Solve();
+    const ScaledEigen e = ScaledEigenDecomposition(ComputeBiasInformation(bp).data);
+    EXPECT_GT(e.eigenvalues.minCoeff(), -1e-9) << "run " << run;
+    for (const PlotGeometry& g : data.plots)
+      if (g.radar == 0 && RadToDeg(g.measured.elevation) > 88.0) {
+        ++doubtful_runs;
+        break;
+      }
+  }
+  EXPECT_GT(doubtful_runs, 0) << "no plot near the zenith: the test would not test it";
 }
 
 }  // namespace
