@@ -156,6 +156,11 @@ struct BatchOptions {
   // true: the auto-differentiated reference implementation (see above);
   // false: the fast path. Same results to rounding. (ML and pairwise.)
   bool reference_autodiff = false;
+  // Formulation::kMl, solved, without a robust loss: also solve the pairwise
+  // formulation (same model, plots and start) and warn where the two differ
+  // by more than kMlCrossCheckSigmas of ML's std (batch/calibrate.h,
+  // docs/pairwise.md). `radreg calibrate` sets it for its main solve.
+  bool ml_cross_check = false;
 };
 
 class AttitudeCache;

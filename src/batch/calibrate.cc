@@ -175,6 +175,62 @@ BiasInformation RunTrajectory(const CalibrationData& data, const Sensors& sensor
 
 }  // namespace
 
+namespace {
+
+// BatchOptions::ml_cross_check: the pairwise solution of the same plots
+// against ML's, over the data-determined parameters and Δθ - Δϕ per radar.
+MlCrossCheck CrossCheckMl(const CalibrationData& data, const Sensors& sensors, const BatchOptions& options,
+                          const std::vector<BiasVector>& start, CalibrationResult* ml) {
+  MlCrossCheck check;
+  BatchOptions po = options;
+  po.formulation = Formulation::kPairwise;
+  po.ml_cross_check = false;
+  po.log_per_solve = false;
+  const CalibrationResult pw = RunBatch(data, sensors, po, true, start);
+  if (!pw.converged) {
+    check.note = "the pairwise solve did not converge (" + pw.termination + ")";
+    return check;
+  }
+  const ParameterSpace& space = ml->space;
+  auto consider = [&](const Eigen::VectorXd& d, const std::string& name) {
+    const auto s = ml->posterior.Std(d);
+    if (!s || !(*s > 0.0) || !ml->data_only.Determined(d)) return;
+    double diff = 0.0;
+    for (int i = 0; i < space.size(); ++i)
+      diff += d[i] * (pw.biases[space.radar[i]][space.bias[i]] - ml->biases[space.radar[i]][space.bias[i]]);
+    const double sigma = std::abs(diff) / *s;
+    if (!check.computed || sigma > check.max_sigma) {
+      check.max_sigma = sigma;
+      check.max_quantity = name;
+    }
+    check.computed = true;
+  };
+  for (int i = 0; i < space.size(); ++i) consider(Eigen::VectorXd::Unit(space.size(), i), space.names[i]);
+  for (size_t r = 0; r < data.radar_ids.size(); ++r) {
+    const int az = space.Find(static_cast<int>(r), kAzimuth), yaw = space.Find(static_cast<int>(r), kYaw);
+    if (az < 0 || yaw < 0) continue;
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(space.size());
+    d[az] = 1.0;
+    d[yaw] = -1.0;
+    consider(d, data.radar_ids[r] + ".azimuth-yaw");
+  }
+  if (!check.computed) check.note = "no data-determined quantity to compare";
+  if (check.computed && check.max_sigma > kMlCrossCheckSigmas) {
+    char buf[700];
+    std::snprintf(buf, sizeof buf,
+                  "ML and the pairwise formulation differ by %.2fσ (ML std) on %s (> %.1fσ): with this many "
+                  "plots the per-instant ML's own bias (O(σ²) per instant, from estimating every target "
+                  "position with the biases) is comparable to its std; the pairwise formulation removes it "
+                  "(docs/pairwise.md): prefer --formulation pairwise",
+                  check.max_sigma, check.max_quantity.c_str(), kMlCrossCheckSigmas);
+    ml->warnings.push_back(buf);
+    SolveLog(options.log_per_solve, SolveLogLevel::kWarning, buf);
+  }
+  return check;
+}
+
+}  // namespace
+
 CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
                            const BatchOptions& options, bool solve,
                            const std::vector<BiasVector>& start,
@@ -282,6 +338,9 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
       LOG(WARNING) << buf;
     }
   }
+  if (options.ml_cross_check && options.formulation == Formulation::kMl && solve &&
+      options.loss == LossKind::kNone && res.multi_radar_groups > 0)
+    res.ml_cross_check = CrossCheckMl(data, sensors, options, start, &res);
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

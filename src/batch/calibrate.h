@@ -59,6 +59,25 @@ struct DownWeighted {
   double residual = 0.0;  // largest sqrt(s) of its blocks, whitened
 };
 
+// The ML cross-check (BatchOptions::ml_cross_check). The per-instant ML
+// estimates every target position at every instant along with the biases:
+// the incidental-parameter problem. Its estimate carries an O(σ²) bias per
+// group that does not average out, so in units of its std (∝ 1/√N) it
+// grows as √N: on chen2012's ships at 10⁵ plots, measured over 20 runs
+// (BM_AgainstTruth), the range gains' mean errors are +1.0σ and +1.3σ
+// where the pairwise formulation, whose conversion bias is removed, has
+// -0.05σ and +0.14σ (±0.22σ sampling). The pairwise solution is the
+// cross-check: a difference beyond kMlCrossCheckSigmas of ML's std is
+// warned about (on chen2012's 400 plots the two agree to ~0.01σ).
+inline constexpr double kMlCrossCheckSigmas = 0.5;
+
+struct MlCrossCheck {
+  bool computed = false;
+  std::string note;            // why not computed, or empty
+  double max_sigma = 0.0;      // max |pairwise - ML| / ML std over data-determined quantities
+  std::string max_quantity;    // its name (a parameter, or radar.azimuth-yaw)
+};
+
 struct CalibrationResult {
   BatchOptions options;
   bool solved = false;  // false: observe (evaluated at the given biases)
@@ -93,6 +112,8 @@ struct CalibrationResult {
   // ABCM calibrations (solved): the model error at the solution
   // (batch/model_error.h); the trajectory formulation has only its note.
   std::optional<ModelError> model_error;
+  // BatchOptions::ml_cross_check only.
+  std::optional<MlCrossCheck> ml_cross_check;
 
   // Formulation::kTrajectory only (batch/trajectory_problem.h).
   struct TrajectorySummary {

@@ -69,6 +69,10 @@ DEFINE_string(limits, "",
               "name such as R2.range_gain for one) or derived quantity, in file units; each gets pass "
               "(its 95 % interval inside ±limit), fail (outside), cannot tell (straddling, or no std) or "
               "fixed, in the table and the report (SPEC §5.4 limits).");
+DEFINE_bool(ml_cross_check, true,
+            "ML formulation, no robust loss: also solve the pairwise formulation on the same plots and warn "
+            "where the two differ by more than 0.5 ML std (at many plots the per-instant ML's own O(σ²) bias "
+            "is comparable to its std; docs/pairwise.md). false: skip it (saves the pairwise solve).");
 DEFINE_bool(allow_radars_without_plots, false,
             "Accept a sensors file naming radars that have no plots in the log (their biases are not "
             "estimated and the report lists them) instead of refusing it.");
@@ -271,6 +275,7 @@ int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
     // frame pinned to the whole log's so that every window has one model.
     BatchOptions window_batch = *batch;
     window_batch.log_per_solve = false;
+    window_batch.ml_cross_check = false;  // the whole log's is the one reported
     if (result.trajectory) {
       window_batch.trajectory.interval_s = result.trajectory->interval_s;
       window_batch.trajectory.frame_origin = result.trajectory->frame_origin;
@@ -307,8 +312,18 @@ int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
           << " of " << result.plots_total << " plots used, "
           << (result.converged ? "converged" : "DID NOT CONVERGE") << " in " << result.iterations
           << " iterations (cost " << result.cost << ")\n";
-    human << "formulation " << FormulationName(options.batch.formulation) << ": " << choice.reason << "\n\n";
-    human << FormatReportTable(result, context) << "\n";
+    human << "formulation " << FormulationName(options.batch.formulation) << ": " << choice.reason << "\n";
+    if (result.ml_cross_check) {
+      const MlCrossCheck& c = *result.ml_cross_check;
+      char sigma[32];
+      std::snprintf(sigma, sizeof sigma, "%.2f", c.max_sigma);
+      if (c.computed)
+        human << "cross-check: the pairwise formulation is within " << sigma << " ML std of ML ("
+              << c.max_quantity << (c.max_sigma > kMlCrossCheckSigmas ? "; see the warning" : "") << ")\n";
+      else
+        human << "cross-check: not made, " << c.note << "\n";
+    }
+    human << "\n" << FormatReportTable(result, context) << "\n";
   } else {
     human << "radreg observe: " << ModelName(options.batch.model) << " model, "
           << FormulationName(options.batch.formulation) << " formulation, at "
@@ -364,6 +379,7 @@ CalibrateOptions FromFlags(bool observe) {
   o.allow_radars_without_plots = FLAGS_allow_radars_without_plots;
   o.batch.max_iterations = FLAGS_max_iterations;
   o.batch.threads = FLAGS_threads;
+  o.batch.ml_cross_check = FLAGS_ml_cross_check && !observe;
   o.batch.loss_scale = FLAGS_loss_scale;
   o.batch.abcm_max_elevation_deg = FLAGS_abcm_max_elevation_deg;
   o.batch.trajectory.interval_s = FLAGS_trajectory_interval_s;

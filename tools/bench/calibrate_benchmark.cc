@@ -16,6 +16,14 @@
 //     (and Δθ - Δϕ per radar) in ML std (max_dev_ml_std), the pitch and
 //     roll std ratios pairwise/ML (min_/max_pitch_roll_std_ratio), R1's
 //     elevation error against the truth in pairwise std, outer iterations.
+//   BM_AgainstTruth/plots:P/abcm:M/runs:R: accuracy over R simulated runs
+//     (seeds 0..R-1) of the same geometry: per data-determined quantity
+//     (and Δθ - Δϕ per radar) the mean over the runs of (estimate - truth)
+//     in the estimator's own std, for ML and fused pairwise. With R runs a
+//     consistent, unbiased estimator's mean is 0 ± 1/√R; the counters are
+//     the largest |mean| of each estimator, the range gains' means, and the
+//     largest |mean of (pairwise - ML)| in ML std: whether a difference
+//     between the two is one estimator's bias or both.
 //
 // Counters: ns_per_plot (wall), iterations (LM), peak_rss_MB (getrusage
 // ru_maxrss of the whole process: run one size per process to read it for
@@ -23,6 +31,7 @@
 //
 // Build: cmake -S . -B build-bench -DRADREG_BUILD_BENCHMARKS=ON; run
 // build-bench/calibrate_benchmark; see BENCHMARKS.md.
+#include <algorithm>
 #include <chrono>
 
 #include <benchmark/benchmark.h>
@@ -155,6 +164,89 @@ void BM_PairwiseAgainstMl(benchmark::State& state) {
   state.counters["converged"] = pw.converged;
 }
 
+void BM_AgainstTruth(benchmark::State& state) {
+  const int scans = ScansFor(state.range(0));
+  const int runs = static_cast<int>(state.range(2));
+  const Problem p = BenchProblem(scans);
+  BatchOptions o;
+  o.model = state.range(1) ? ModelKind::kAbcm : ModelKind::kRotation;
+  // Per quantity: sums over runs of ML's and pairwise's error in own std and
+  // of (pairwise - ML) in ML std. Quantities: data-determined parameters of
+  // run 0's ML solution, then Δθ - Δϕ per radar.
+  std::vector<std::string> names;
+  std::vector<Eigen::VectorXd> dirs;
+  std::vector<double> ml_sum, pw_sum, diff_sum;
+  for (auto _ : state) {
+    for (int run = 0; run < runs; ++run) {
+      SimulatedRun sim = Simulate(p, run, SimulationOptions{});
+      const CalibrationData data = PrepareCalibrationData(sim.plots, sim.sensors);
+      const auto start = PriorMeans(data, sim.sensors);
+      o.formulation = Formulation::kMl;
+      const CalibrationResult ml = RunBatch(data, sim.sensors, o, true, start);
+      o.formulation = Formulation::kPairwise;
+      const CalibrationResult pw = RunBatch(data, sim.sensors, o, true, start);
+      if (run == 0) {  // the quantities: run 0's data-determined ones
+        for (int i = 0; i < ml.space.size(); ++i) {
+          if (!ml.data_only.Determined(i)) continue;
+          Eigen::VectorXd d = Eigen::VectorXd::Zero(ml.space.size());
+          d[i] = 1.0;
+          dirs.push_back(d);
+          names.push_back(data.radar_ids[ml.space.radar[i]] + "." + kBiasNames[ml.space.bias[i]]);
+        }
+        for (size_t r = 0; r < data.radar_ids.size(); ++r) {
+          Eigen::VectorXd d = Eigen::VectorXd::Zero(ml.space.size());
+          d[ml.space.Find(r, kAzimuth)] = 1.0;
+          d[ml.space.Find(r, kYaw)] = -1.0;
+          dirs.push_back(d);
+          names.push_back(data.radar_ids[r] + ".azimuth-yaw");
+        }
+        ml_sum.assign(names.size(), 0.0);
+        pw_sum.assign(names.size(), 0.0);
+        diff_sum.assign(names.size(), 0.0);
+      }
+      auto value = [&](const CalibrationResult& res, const Eigen::VectorXd& d) {
+        double v = 0;
+        for (int i = 0; i < res.space.size(); ++i) v += d[i] * res.biases[res.space.radar[i]][res.space.bias[i]];
+        return v;
+      };
+      auto truth = [&](const Eigen::VectorXd& d) {
+        double v = 0;
+        for (int i = 0; i < ml.space.size(); ++i) {
+          const std::string& id = data.radar_ids[ml.space.radar[i]];
+          const auto it = std::find(sim.truth.radar_ids.begin(), sim.truth.radar_ids.end(), id);
+          v += d[i] * sim.truth.biases[it - sim.truth.radar_ids.begin()][ml.space.bias[i]];
+        }
+        return v;
+      };
+      for (size_t k = 0; k < dirs.size(); ++k) {
+        const auto s_ml = ml.posterior.Std(dirs[k]), s_pw = pw.posterior.Std(dirs[k]);
+        if (!s_ml || !s_pw) {
+          state.SkipWithError(("run " + std::to_string(run) + ": " + names[k] + " has no std").c_str());
+          return;
+        }
+        const double t = truth(dirs[k]), v_ml = value(ml, dirs[k]), v_pw = value(pw, dirs[k]);
+        ml_sum[k] += (v_ml - t) / *s_ml;
+        pw_sum[k] += (v_pw - t) / *s_pw;
+        diff_sum[k] += (v_pw - v_ml) / *s_ml;
+      }
+    }
+  }
+  const double n = static_cast<double>(runs) * static_cast<double>(state.iterations());
+  double ml_worst = 0, pw_worst = 0, diff_worst = 0;
+  for (size_t k = 0; k < names.size(); ++k) {
+    ml_worst = std::max(ml_worst, std::abs(ml_sum[k] / n));
+    pw_worst = std::max(pw_worst, std::abs(pw_sum[k] / n));
+    diff_worst = std::max(diff_worst, std::abs(diff_sum[k] / n));
+    // Every quantity's means, for the table (a counter per quantity).
+    state.counters["ml_" + names[k]] = ml_sum[k] / n;
+    state.counters["pw_" + names[k]] = pw_sum[k] / n;
+  }
+  state.counters["ml_worst_mean_err_std"] = ml_worst;
+  state.counters["pw_worst_mean_err_std"] = pw_worst;
+  state.counters["worst_mean_diff_ml_std"] = diff_worst;
+  state.counters["runs"] = runs;
+}
+
 void Sizes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"plots", "ml", "abcm", "reference"});
   for (int64_t plots : {1000, 10000, 100000, 1000000})
@@ -169,6 +261,12 @@ void Sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_Calibrate)->Apply(Sizes);
 BENCHMARK(BM_Phases)->Apply(Sizes);
+BENCHMARK(BM_AgainstTruth)
+    ->ArgNames({"plots", "abcm", "runs"})
+    ->ArgsProduct({{100000}, {0, 1}, {20}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_PairwiseAgainstMl)
     ->ArgNames({"plots", "abcm", "measured"})
     ->ArgsProduct({{100000}, {0, 1}, {0, 1}})
