@@ -75,19 +75,56 @@ struct PartialSums {
 
 }  // namespace
 
+struct TrajectoryNormalEquations::PlotModel {
+  virtual ~PlotModel() = default;
+  // The radar's pose at τ = time_s - Δt.
+  virtual TrajectoryPlotPose PoseAt(double dt) const = 0;
+  // e and ∂e/∂p (row-major) at the target position p, the pose held.
+  virtual void AtPose(const TrajectoryPlotPose& pose, const double* bias, const double* p, double* e,
+                      double* jp) const = 0;
+  // ∂e/∂β (row-major 3x7) and ∂e/∂Δt at fixed p: automatic
+  // differentiation of the whole measurement, pose included.
+  virtual void Jacobians(const double* bias, const double* dt, const double* p, double* jb, double* jt) const = 0;
+};
+
+template <class Model>
+struct TrajectoryNormalEquations::PlotModelOf final : TrajectoryNormalEquations::PlotModel {
+  PlotModelOf(const PlotGeometry& g, const RadarTrack* track, const TrajectoryFrame& frame,
+              const Eigen::Vector3d& anchor_enu)
+      : cost(new TrajectoryPlotMeasurement<Model>(g, track, frame, anchor_enu)) {}
+  TrajectoryPlotPose PoseAt(double dt) const override { return cost.functor().PoseAt(dt); }
+  void AtPose(const TrajectoryPlotPose& pose, const double* bias, const double* p, double* e,
+              double* jp) const override {
+    cost.functor().EvaluateAtPose(pose, bias, p, e, jp);
+  }
+  void Jacobians(const double* bias, const double* dt, const double* p, double* jb, double* jt) const override {
+    const double* params[3] = {bias, dt, p};
+    double e[3], jp[9];
+    double* jac[3] = {jb, jt, jp};
+    CHECK(cost.Evaluate(params, e, jac));
+  }
+  ceres::AutoDiffCostFunction<TrajectoryPlotMeasurement<Model>, 3, kNumBiases, 1, 3> cost;
+};
+
+struct TrajectoryNormalEquations::PlotAt {
+  TrajectoryPlotPose pose;
+  double b[3], db[3];  // spline weights of c_k .. c_{k+2} and their τ-derivatives
+  double g = 0.0;      // a held axis' line weight (Target)
+  int k = 0;
+  int slot = 0;
+};
+
 struct TrajectoryNormalEquations::Terms {
   struct Plot {
     Eigen::Vector3d e;
-    Eigen::Matrix3d jp;                               // ∂e/∂p
-    Eigen::Matrix<double, 3, kSlotSize> jb;           // ∂e/∂(β, Δt), p a function of Δt
-    double b[3];                                      // spline weights of c_k .. c_{k+2}
-    double g = 0.0;                                   // a held axis' line weight (Target)
-    int k = 0;
-    int slot = 0;
+    Eigen::Matrix3d jp;                      // ∂e/∂p
+    Eigen::Matrix<double, 3, kSlotSize> jb;  // ∂e/∂(β, Δt), p a function of Δt (OuterJacobians)
   };
   std::vector<Plot> plots;
   std::vector<Eigen::Vector3d> references;  // e_ref
 };
+
+TrajectoryNormalEquations::~TrajectoryNormalEquations() = default;
 
 TrajectoryNormalEquations::TrajectoryNormalEquations(const CalibrationData& data, ModelKind model,
                                                      const WhiteAccelerationGrid& grid, const TrajectoryFrame& frame,
@@ -124,16 +161,11 @@ void TrajectoryNormalEquations::AddTarget(const std::vector<int>& plots, const E
     plot_cost_of_[i] = static_cast<int>(plot_costs_.size());
     const RadarTrack* track = &(*tracks_)[g.radar];
     if (model_ == ModelKind::kRotation) {
-      plot_costs_.emplace_back(
-          new ceres::AutoDiffCostFunction<TrajectoryPlotMeasurement<RotationModel>, 3, kNumBiases, 1, 3>(
-              new TrajectoryPlotMeasurement<RotationModel>(g, track, frame_, anchor_enu)));
+      plot_costs_.emplace_back(new PlotModelOf<RotationModel>(g, track, frame_, anchor_enu));
     } else if (model_ == ModelKind::kAbcmAboutZero) {
-      plot_costs_.emplace_back(
-          new ceres::AutoDiffCostFunction<TrajectoryPlotMeasurement<AbcmAboutZeroModel>, 3, kNumBiases, 1, 3>(
-              new TrajectoryPlotMeasurement<AbcmAboutZeroModel>(g, track, frame_, anchor_enu)));
+      plot_costs_.emplace_back(new PlotModelOf<AbcmAboutZeroModel>(g, track, frame_, anchor_enu));
     } else {
-      plot_costs_.emplace_back(new ceres::AutoDiffCostFunction<TrajectoryPlotMeasurement<AbcmModel>, 3, kNumBiases, 1, 3>(
-          new TrajectoryPlotMeasurement<AbcmModel>(g, track, frame_, anchor_enu)));
+      plot_costs_.emplace_back(new PlotModelOf<AbcmModel>(g, track, frame_, anchor_enu));
     }
   }
   targets_.push_back(std::move(t));
@@ -151,6 +183,7 @@ void TrajectoryNormalEquations::Finish() {
   }
   kept_.clear();
   for (const Target& t : targets_) kept_.push_back(t.start);
+  warm_ = kept_;
   evaluated_ = false;
   const int slots = static_cast<int>(slot_radars_.size());
   set_num_residuals(kSlotSize * slots + 1);
@@ -192,6 +225,7 @@ void TrajectoryNormalEquations::GetBlock(int i, double* block) const {
 void TrajectoryNormalEquations::SetBlock(int i, const double* block) {
   const std::lock_guard<std::mutex> lock(mutex_);
   FromBlock(targets_[i], block, &kept_[i]);
+  warm_[i] = kept_[i];
   evaluated_ = false;
 }
 
@@ -217,33 +251,50 @@ Eigen::Vector3d TrajectoryNormalEquations::PositionAt(const Target& t, const Eig
   return p;
 }
 
-double TrajectoryNormalEquations::EvaluateTarget(const Target& t, const Eigen::VectorXd& c,
-                                                 double const* const* slot_parameters, bool jacobians,
+void TrajectoryNormalEquations::PrepareTarget(const Target& t, double const* const* slot_parameters,
+                                              std::vector<PlotAt>* at) const {
+  at->resize(t.plots.size());
+  for (size_t n = 0; n < t.plots.size(); ++n) {
+    const PlotGeometry& g = data_.plots[t.plots[n]];
+    PlotAt& a = (*at)[n];
+    a.slot = slot_of_radar_[g.radar];
+    const double dt = slot_parameters[2 * a.slot + 1][0];
+    a.k = grid_.SplineBasis(g.time_s - dt, a.b, a.db);
+    a.g = a.k + a.b[1] + 2.0 * a.b[2];  // k + ½ + u: the line through the coefficients
+    a.pose = plot_costs_[plot_cost_of_[t.plots[n]]]->PoseAt(dt);
+  }
+}
+
+void TrajectoryNormalEquations::OuterJacobians(const Target& t, const std::vector<PlotAt>& at,
+                                               const Eigen::VectorXd& c, double const* const* slot_parameters,
+                                               Terms* out) const {
+  for (size_t n = 0; n < t.plots.size(); ++n) {
+    const PlotAt& a = at[n];
+    Terms::Plot& p = out->plots[n];
+    Eigen::Vector3d velocity;
+    const Eigen::Vector3d position = PositionAt(t, c, a.k, a.b, a.g, a.db, &velocity);
+    Eigen::Matrix<double, 3, kNumBiases, Eigen::RowMajor> jb;
+    Eigen::Vector3d jt;
+    plot_costs_[plot_cost_of_[t.plots[n]]]->Jacobians(slot_parameters[2 * a.slot], slot_parameters[2 * a.slot + 1],
+                                                      position.data(), jb.data(), jt.data());
+    p.jb.leftCols<kNumBiases>() = jb;
+    p.jb.col(kNumBiases) = jt - p.jp * velocity;
+  }
+}
+
+double TrajectoryNormalEquations::EvaluateTarget(const Target& t, const std::vector<PlotAt>& at,
+                                                 const Eigen::VectorXd& c, double const* const* slot_parameters,
                                                  Terms* out) const {
   out->plots.resize(t.plots.size());
   double cost = 0.0;
   for (size_t n = 0; n < t.plots.size(); ++n) {
-    const PlotGeometry& g = data_.plots[t.plots[n]];
+    const PlotAt& a = at[n];
     Terms::Plot& p = out->plots[n];
-    p.slot = slot_of_radar_[g.radar];
-    const double* bias = slot_parameters[2 * p.slot];
-    const double* dt = slot_parameters[2 * p.slot + 1];
-    double db[3];
-    p.k = grid_.SplineBasis(g.time_s - dt[0], p.b, db);
-    p.g = p.k + p.b[1] + 2.0 * p.b[2];  // k + ½ + u: the line through the coefficients
-    Eigen::Vector3d velocity;
-    Eigen::Vector3d position = PositionAt(t, c, p.k, p.b, p.g, db, &velocity);
-    const double* params[3] = {bias, dt, position.data()};
-    Eigen::Matrix<double, 3, kNumBiases, Eigen::RowMajor> jb;
-    Eigen::Vector3d jt;
+    const Eigen::Vector3d position = PositionAt(t, c, a.k, a.b, a.g, nullptr, nullptr);
     Eigen::Matrix<double, 3, 3, Eigen::RowMajor> jp;
-    double* jac[3] = {jacobians ? jb.data() : nullptr, jacobians ? jt.data() : nullptr, jp.data()};
-    CHECK(plot_costs_[plot_cost_of_[t.plots[n]]]->Evaluate(params, p.e.data(), jac));
+    plot_costs_[plot_cost_of_[t.plots[n]]]->AtPose(a.pose, slot_parameters[2 * a.slot], position.data(), p.e.data(),
+                                                   jp.data());
     p.jp = jp;
-    if (jacobians) {
-      p.jb.leftCols<kNumBiases>() = jb;
-      p.jb.col(kNumBiases) = jt - p.jp * velocity;
-    }
     cost += p.e.squaredNorm();
   }
   // The motion prior, (c_k - 2 c_{k+1} + c_{k+2}) / (T² σ) per free axis.
@@ -287,6 +338,8 @@ NormalEquations TrajectoryNormalEquations::Accumulate(double const* const* slot_
     const int nh = static_cast<int>(t.held_axes.size());
     const int nb = t.band_size, m = t.size;
     Terms terms, trial;
+    std::vector<PlotAt> at;
+    PrepareTarget(t, slot_parameters, &at);
     // A = [B C; Cᵀ D] and b = J_cᵀe at coefficients c with these terms.
     BandMatrix a(nb, std::max(0, 3 * nf - 1));
     Eigen::MatrixXd border_c(nb, 2 * nh), border_d(2 * nh, 2 * nh);
@@ -324,7 +377,7 @@ NormalEquations TrajectoryNormalEquations::Accumulate(double const* const* slot_
       border_c.setZero();
       border_d.setZero();
       grad.setZero();
-      for (const Terms::Plot& p : e.plots) add_term(p.jp, p.e, p.k, p.b, p.g);
+      for (size_t n = 0; n < e.plots.size(); ++n) add_term(e.plots[n].jp, e.plots[n].e, at[n].k, at[n].b, at[n].g);
       for (int k = 0; k < grid_.intervals(); ++k) {
         for (int q = 0; q < nf; ++q) {
           const double wq = 1.0 / (t.sigma[t.free_axes[q]] * t.sigma[t.free_axes[q]]);
@@ -344,7 +397,7 @@ NormalEquations TrajectoryNormalEquations::Accumulate(double const* const* slot_
     };
 
     Eigen::VectorXd c = solve && !same_point ? t.start : kept_[i];
-    double cost = EvaluateTarget(t, c, slot_parameters, jacobians, &terms);
+    double cost = EvaluateTarget(t, at, c, slot_parameters, &terms);
     normal_equations(c, terms);
     const int iterations = solve && !same_point ? kMaxTargetIterations : 0;
     InnerGaussNewton(
@@ -355,31 +408,35 @@ NormalEquations TrajectoryNormalEquations::Accumulate(double const* const* slot_
           *predicted = -grad.dot(step);
           return step;
         },
-        [&](const Eigen::VectorXd& c1) { return EvaluateTarget(t, c1, slot_parameters, jacobians, &trial); },
+        [&](const Eigen::VectorXd& c1) { return EvaluateTarget(t, at, c1, slot_parameters, &trial); },
         [&]() {
           std::swap(terms, trial);
           normal_equations(c, terms);
         });
     if (solve) kept_[i] = c;
+    if (solve && jacobians) warm_[i] = c;
     // The target's cost at its optimal trajectory to second order from the
     // last iterate, and the Schur complement of the trajectory.
     Eigen::VectorXd y = grad;
     solver.Solve(y.data());
     out.s = std::max(cost - grad.dot(y), 0.0);
     if (!jacobians) return;
+    OuterJacobians(t, at, c, slot_parameters, &terms);
     out.h = Eigen::MatrixXd::Zero(n, n);
     out.g = Eigen::VectorXd::Zero(n);
     Eigen::MatrixXd hcb = Eigen::MatrixXd::Zero(m, n);
-    for (const Terms::Plot& p : terms.plots) {
-      const int col = kSlotSize * p.slot;
+    for (size_t np = 0; np < terms.plots.size(); ++np) {
+      const Terms::Plot& p = terms.plots[np];
+      const PlotAt& a = at[np];
+      const int col = kSlotSize * a.slot;
       out.h.block<kSlotSize, kSlotSize>(col, col).noalias() += p.jb.transpose() * p.jb;
       out.g.segment<kSlotSize>(col).noalias() += p.jb.transpose() * p.e;
       const Eigen::Matrix<double, 3, kSlotSize> jpt_jb = p.jp.transpose() * p.jb;
       for (int j = 0; j < 3; ++j)
-        for (int q = 0; q < nf; ++q) hcb.block<1, kSlotSize>(nf * (p.k + j) + q, col) += p.b[j] * jpt_jb.row(t.free_axes[q]);
+        for (int q = 0; q < nf; ++q) hcb.block<1, kSlotSize>(nf * (a.k + j) + q, col) += a.b[j] * jpt_jb.row(t.free_axes[q]);
       for (int h = 0; h < nh; ++h) {
         hcb.block<1, kSlotSize>(nb + 2 * h, col) += jpt_jb.row(t.held_axes[h]);
-        hcb.block<1, kSlotSize>(nb + 2 * h + 1, col) += p.g * jpt_jb.row(t.held_axes[h]);
+        hcb.block<1, kSlotSize>(nb + 2 * h + 1, col) += a.g * jpt_jb.row(t.held_axes[h]);
       }
     }
     out.g.noalias() -= hcb.transpose() * y;

@@ -70,6 +70,7 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
   // data, tracks (one per radar) and frame must outlive this object.
   TrajectoryNormalEquations(const CalibrationData& data, ModelKind model, const WhiteAccelerationGrid& grid,
                             const TrajectoryFrame& frame, const std::vector<RadarTrack>* tracks, int threads);
+  ~TrajectoryNormalEquations() override;
 
   // A target: its plots (indices into data.plots), anchor (fusion-centre
   // ENU), motion noise σ (0: that axis held at w = 0), reference reports, and the
@@ -108,15 +109,22 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
     int band_size = 0, size = 0;
     Eigen::VectorXd start;
   };
-  struct Terms;  // one evaluation of a target's residuals (the .cc)
+  struct Terms;   // one evaluation of a target's residuals (the .cc)
+  struct PlotAt;  // per plot what one evaluation holds fixed: its τ (the .cc)
 
   void FromBlock(const Target& t, const double* block, Eigen::VectorXd* x) const;
   // Position (and velocity, if db) at spline interval k with weights b,
   // held-axis line weight g = k + b_1 + 2 b_2.
   Eigen::Vector3d PositionAt(const Target& t, const Eigen::VectorXd& x, int k, const double* b, double g,
                              const double* db, Eigen::Vector3d* velocity) const;
-  double EvaluateTarget(const Target& t, const Eigen::VectorXd& c, double const* const* slot_parameters,
-                        bool jacobians, Terms* out) const;
+  // Per plot of t its spline weights at τ and its radar's pose there.
+  void PrepareTarget(const Target& t, double const* const* slot_parameters, std::vector<PlotAt>* at) const;
+  // The residuals at trajectory c and their Jacobians in c; the cost.
+  double EvaluateTarget(const Target& t, const std::vector<PlotAt>& at, const Eigen::VectorXd& c,
+                        double const* const* slot_parameters, Terms* out) const;
+  // out's Jacobians in (β, Δt) at c (out evaluated at c).
+  void OuterJacobians(const Target& t, const std::vector<PlotAt>& at, const Eigen::VectorXd& c,
+                      double const* const* slot_parameters, Terms* out) const;
 
   const CalibrationData& data_;
   const ModelKind model_;
@@ -127,13 +135,21 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
   std::vector<int> slot_of_radar_;
   std::vector<int> slot_radars_;
   std::vector<Target> targets_;
-  // Per plot (index into data.plots) its measurement functor (autodiff over
-  // β, Δt, p; the anchor is that of its target).
-  std::vector<std::unique_ptr<ceres::CostFunction>> plot_costs_;
+  // Per plot (index into data.plots) its measurement (the .cc: the pose at
+  // τ, e and ∂e/∂p at a pose, and the autodiff over β, Δt, p; the anchor is
+  // that of its target).
+  struct PlotModel;
+  template <class Model>
+  struct PlotModelOf;
+  std::vector<std::unique_ptr<PlotModel>> plot_costs_;
   std::vector<int> plot_cost_of_;  // data.plots index -> plot_costs_ index, -1 if unused
 
-  mutable std::mutex mutex_;  // guards kept_, evaluated_at_, evaluated_
+  mutable std::mutex mutex_;  // guards kept_, warm_, evaluated_at_, evaluated_
   mutable std::vector<Eigen::VectorXd> kept_;  // per target, spline coefficients
+  // Per target the trajectory a solve starts from: the one at the last
+  // evaluation with Jacobians (Levenberg-Marquardt's current iterate, whose
+  // trial points are near it), the start before that.
+  mutable std::vector<Eigen::VectorXd> warm_;
   mutable std::vector<double> evaluated_at_;
   mutable bool evaluated_ = false;
 };

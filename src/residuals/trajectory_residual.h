@@ -56,6 +56,17 @@ struct TrajectoryFrame {
   Eigen::Matrix3d ecef_from_enu = Eigen::Matrix3d::Identity();  // R_f
 };
 
+// A radar's pose at a plot's true time τ in the form the measurement needs:
+// the target at p (fusion-centre ENU relative to its anchor) is at
+// x_enu = enu_from_frame p + offset in the radar's ENU frame, the platform's
+// reported attitude (heading, pitch, roll) beside it. See
+// TrajectoryPlotMeasurement::PoseAt.
+struct TrajectoryPlotPose {
+  Eigen::Matrix3d enu_from_frame;
+  Eigen::Vector3d offset;
+  double attitude[3];
+};
+
 template <class Model>
 class TrajectoryPlotMeasurement {
  public:
@@ -73,6 +84,30 @@ class TrajectoryPlotMeasurement {
     const Vec3<T> target =
         frame_.ecef_from_enu.cast<T>() * (anchor_enu_.cast<T>() + Vec3<T>(p[0], p[1], p[2]));
     const Vec3<T> x_enu = ecef_from_enu.transpose() * (target - radar);
+    ResidualAtEnu(x_enu, bias, att, residual);
+    return true;
+  }
+
+  // The radar's pose at τ = time_s - Δt as operator() has it, for
+  // evaluating the plot at many target positions p with Δt fixed (the
+  // inner solve of batch/trajectory_normal_equations.h):
+  //   x_enu = enu_from_frame p + offset,
+  //   enu_from_frame = T(τ)ᵀ R_f,  offset = T(τ)ᵀ (X_f + R_f anchor - X_s(τ)).
+  using Pose = TrajectoryPlotPose;
+  Pose PoseAt(double dt) const {
+    Vec3<double> radar;
+    Mat3<double> ecef_from_enu;
+    Pose pose;
+    track_->At(g_.time_s - dt, &radar, &ecef_from_enu, pose.attitude);
+    pose.enu_from_frame = ecef_from_enu.transpose() * frame_.ecef_from_enu;
+    pose.offset = ecef_from_enu.transpose() * (frame_.ecef_from_enu * anchor_enu_ - radar);
+    return pose;
+  }
+
+  // The residual at the radar-ENU target position x_enu (the model and the
+  // whitening: the part of operator() after the pose).
+  template <typename T>
+  void ResidualAtEnu(const Vec3<T>& x_enu, const T* bias, const T* att, T* residual) const {
     Polar<T> predicted;
     if constexpr (std::is_same_v<Model, RotationModel>) {
       predicted = MeasureFromEnuAtAttitude(x_enu, bias, att[0], att[1], att[2]);
@@ -85,7 +120,28 @@ class TrajectoryPlotMeasurement {
                       predicted.elevation, &d_azimuth, &d_elevation);
     residual[1] = d_azimuth / g_.sigma[1];
     residual[2] = d_elevation / g_.sigma[2];
-    return true;
+  }
+
+  // e and ∂e/∂p (row-major 3x3) at p for fixed β and the pose of PoseAt:
+  // ResidualAtEnu differentiated in x_enu (automatic differentiation, 3
+  // dual parts), chained through the linear x_enu(p).
+  void EvaluateAtPose(const Pose& pose, const double* bias, const double* p, double* residual,
+                      double* jacobian_p) const {
+    using J = ceres::Jet<double, 3>;
+    const Eigen::Vector3d x = pose.enu_from_frame * Eigen::Vector3d(p[0], p[1], p[2]) + pose.offset;
+    Vec3<J> xj;
+    for (int i = 0; i < 3; ++i) {
+      xj[i].a = x[i];
+      xj[i].v = pose.enu_from_frame.row(i).transpose();
+    }
+    J bj[kNumBiases], aj[3], r[3];
+    for (int b = 0; b < kNumBiases; ++b) bj[b] = J(bias[b]);
+    for (int c = 0; c < 3; ++c) aj[c] = J(pose.attitude[c]);
+    ResidualAtEnu(xj, bj, aj, r);
+    for (int i = 0; i < 3; ++i) {
+      residual[i] = r[i].a;
+      for (int j = 0; j < 3; ++j) jacobian_p[3 * i + j] = r[i].v[j];
+    }
   }
 
  private:

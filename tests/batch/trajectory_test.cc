@@ -148,6 +148,63 @@ TEST(TrajectoryPlotCost, JacobianMatchesFullAutoDiff) {
   }
 }
 
+// The inner solve's evaluation (the pose at τ computed once, e and ∂e/∂p
+// from ResidualAtEnu differentiated in x_enu) against automatic
+// differentiation of the whole measurement (TrajectoryPlotMeasurement's
+// operator(), the pose interpolated in Jets): the same residual and ∂e/∂p,
+// for each model, on a swaying platform.
+template <class Model>
+void ExpectPoseEvaluationMatchesAutoDiff() {
+  Problem p = LoadTestProblem("chen2012_sway.json");
+  p.scans = 12;
+  const AsyncSpec spec{{4.8, 6.0}, {0.0, 1.3}, {0.25, -0.2}};
+  const AsyncRun run = SimulateAsync(p, spec, true, true);
+  Sensors s = p.ToSensors();
+  for (auto& r : s.radars) r.time_offset_estimated = true;
+  const CalibrationData data = PrepareCalibrationData(run.plots, s);
+  BatchOptions o;
+  o.formulation = Formulation::kTrajectory;
+  o.trajectory.interval_s = p.scan_interval_s;
+  std::vector<BiasVector> start;
+  for (const auto& r : p.radars) start.push_back(r.bias);
+  TrajectoryProblem tp(data, s, o, start, {0.1, -0.1});
+  const auto& target = tp.targets()[0];
+  std::mt19937_64 rng(12);
+  std::normal_distribution<double> z(0.0, 1.0);
+  int checked = 0;
+  for (size_t m = 0; m < data.plots.size(); ++m) {
+    const PlotGeometry& g = data.plots[m];
+    if (g.target != target.target) continue;
+    auto* functor = new TrajectoryPlotMeasurement<Model>(g, &tp.track(g.radar), tp.frame(), target.anchor_enu);
+    const ceres::AutoDiffCostFunction<TrajectoryPlotMeasurement<Model>, 3, kNumBiases, 1, 3> whole(functor);
+    const double dt = g.radar == 0 ? 0.31 : -0.17;
+    BiasVector bias = start[g.radar];
+    for (double& b : bias) b *= 1.0 + 0.3 * z(rng);
+    Eigen::Vector3d position;
+    tp.grid().Evaluate(target.block, g.time_s - dt, &position, nullptr);
+    position += Eigen::Vector3d(z(rng), z(rng), z(rng)) * 300.0;
+    const double* params[3] = {bias.data(), &dt, position.data()};
+    double jb[3 * kNumBiases], jt[3], jp1[9], r1[3], jp2[9], r2[3];
+    double* jac[3] = {jb, jt, jp1};
+    ASSERT_TRUE(whole.Evaluate(params, r1, jac));
+    functor->EvaluateAtPose(functor->PoseAt(dt), bias.data(), position.data(), r2, jp2);
+    double scale = 0.0;
+    for (double v : jp1) scale = std::max(scale, std::abs(v));
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(r2[k], r1[k], 1e-9 * (1.0 + std::abs(r1[k]))) << "plot " << m;
+    for (int k = 0; k < 9; ++k) EXPECT_NEAR(jp2[k], jp1[k], 1e-12 * scale) << "plot " << m << " entry " << k;
+    ++checked;
+  }
+  EXPECT_GT(checked, 10);
+}
+
+TEST(TrajectoryPlotMeasurement, PoseEvaluationMatchesAutoDiffRotation) {
+  ExpectPoseEvaluationMatchesAutoDiff<RotationModel>();
+}
+TEST(TrajectoryPlotMeasurement, PoseEvaluationMatchesAutoDiffAbcm) { ExpectPoseEvaluationMatchesAutoDiff<AbcmModel>(); }
+TEST(TrajectoryPlotMeasurement, PoseEvaluationMatchesAutoDiffAbcmAboutZero) {
+  ExpectPoseEvaluationMatchesAutoDiff<AbcmAboutZeroModel>();
+}
+
 
 // chen2012 shortened to `scans` scans with a second target, the radars
 // scanning every 4.8 s and 6 s (R2 1.3 s after R1) with clock offsets of
