@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include <ceres/autodiff_cost_function.h>
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
 #include <glog/logging.h>
@@ -82,32 +81,36 @@ struct TrajectoryNormalEquations::PlotModel {
   // e and ∂e/∂p (row-major) at the target position p, the pose held.
   virtual void AtPose(const TrajectoryPlotPose& pose, const double* bias, const double* p, double* e,
                       double* jp) const = 0;
-  // ∂e/∂β (row-major 3x7) and ∂e/∂Δt at fixed p: automatic
-  // differentiation of the whole measurement, pose included.
-  virtual void Jacobians(const double* bias, const double* dt, const double* p, double* jb, double* jt) const = 0;
+  // The pose and its derivative in Δt.
+  virtual void PoseAndRateAt(double dt, TrajectoryPlotPose* pose, TrajectoryPlotPose* rate) const = 0;
+  // ∂e/∂β (row-major 3x7) and ∂e/∂Δt at fixed p, from the pose and its rate.
+  virtual void Jacobians(const TrajectoryPlotPose& pose, const TrajectoryPlotPose& rate, const double* bias,
+                         const double* p, double* jb, double* jt) const = 0;
 };
 
 template <class Model>
 struct TrajectoryNormalEquations::PlotModelOf final : TrajectoryNormalEquations::PlotModel {
   PlotModelOf(const PlotGeometry& g, const RadarTrack* track, const TrajectoryFrame& frame,
               const Eigen::Vector3d& anchor_enu)
-      : cost(new TrajectoryPlotMeasurement<Model>(g, track, frame, anchor_enu)) {}
-  TrajectoryPlotPose PoseAt(double dt) const override { return cost.functor().PoseAt(dt); }
+      : measurement(g, track, frame, anchor_enu) {}
+  TrajectoryPlotPose PoseAt(double dt) const override { return measurement.PoseAt(dt); }
   void AtPose(const TrajectoryPlotPose& pose, const double* bias, const double* p, double* e,
               double* jp) const override {
-    cost.functor().EvaluateAtPose(pose, bias, p, e, jp);
+    measurement.EvaluateAtPose(pose, bias, p, e, jp);
   }
-  void Jacobians(const double* bias, const double* dt, const double* p, double* jb, double* jt) const override {
-    const double* params[3] = {bias, dt, p};
-    double e[3], jp[9];
-    double* jac[3] = {jb, jt, jp};
-    CHECK(cost.Evaluate(params, e, jac));
+  void PoseAndRateAt(double dt, TrajectoryPlotPose* pose, TrajectoryPlotPose* rate) const override {
+    measurement.PoseAndRateAt(dt, pose, rate);
   }
-  ceres::AutoDiffCostFunction<TrajectoryPlotMeasurement<Model>, 3, kNumBiases, 1, 3> cost;
+  void Jacobians(const TrajectoryPlotPose& pose, const TrajectoryPlotPose& rate, const double* bias, const double* p,
+                 double* jb, double* jt) const override {
+    measurement.JacobiansAtPose(pose, rate, bias, p, jb, jt);
+  }
+  const TrajectoryPlotMeasurement<Model> measurement;
 };
 
 struct TrajectoryNormalEquations::PlotAt {
   TrajectoryPlotPose pose;
+  TrajectoryPlotPose rate;  // ∂pose/∂Δt, when the evaluation wants Jacobians
   double b[3], db[3];  // spline weights of c_k .. c_{k+2} and their τ-derivatives
   double g = 0.0;      // a held axis' line weight (Target)
   int k = 0;
@@ -251,7 +254,7 @@ Eigen::Vector3d TrajectoryNormalEquations::PositionAt(const Target& t, const Eig
   return p;
 }
 
-void TrajectoryNormalEquations::PrepareTarget(const Target& t, double const* const* slot_parameters,
+void TrajectoryNormalEquations::PrepareTarget(const Target& t, double const* const* slot_parameters, bool rates,
                                               std::vector<PlotAt>* at) const {
   at->resize(t.plots.size());
   for (size_t n = 0; n < t.plots.size(); ++n) {
@@ -261,7 +264,12 @@ void TrajectoryNormalEquations::PrepareTarget(const Target& t, double const* con
     const double dt = slot_parameters[2 * a.slot + 1][0];
     a.k = grid_.SplineBasis(g.time_s - dt, a.b, a.db);
     a.g = a.k + a.b[1] + 2.0 * a.b[2];  // k + ½ + u: the line through the coefficients
-    a.pose = plot_costs_[plot_cost_of_[t.plots[n]]]->PoseAt(dt);
+    const PlotModel& model = *plot_costs_[plot_cost_of_[t.plots[n]]];
+    if (rates) {
+      model.PoseAndRateAt(dt, &a.pose, &a.rate);
+    } else {
+      a.pose = model.PoseAt(dt);
+    }
   }
 }
 
@@ -275,8 +283,8 @@ void TrajectoryNormalEquations::OuterJacobians(const Target& t, const std::vecto
     const Eigen::Vector3d position = PositionAt(t, c, a.k, a.b, a.g, a.db, &velocity);
     Eigen::Matrix<double, 3, kNumBiases, Eigen::RowMajor> jb;
     Eigen::Vector3d jt;
-    plot_costs_[plot_cost_of_[t.plots[n]]]->Jacobians(slot_parameters[2 * a.slot], slot_parameters[2 * a.slot + 1],
-                                                      position.data(), jb.data(), jt.data());
+    plot_costs_[plot_cost_of_[t.plots[n]]]->Jacobians(a.pose, a.rate, slot_parameters[2 * a.slot], position.data(),
+                                                      jb.data(), jt.data());
     p.jb.leftCols<kNumBiases>() = jb;
     p.jb.col(kNumBiases) = jt - p.jp * velocity;
   }
@@ -339,7 +347,7 @@ NormalEquations TrajectoryNormalEquations::Accumulate(double const* const* slot_
     const int nb = t.band_size, m = t.size;
     Terms terms, trial;
     std::vector<PlotAt> at;
-    PrepareTarget(t, slot_parameters, &at);
+    PrepareTarget(t, slot_parameters, jacobians, &at);
     // A = [B C; Cᵀ D] and b = J_cᵀe at coefficients c with these terms.
     BandMatrix a(nb, std::max(0, 3 * nf - 1));
     Eigen::MatrixXd border_c(nb, 2 * nh), border_d(2 * nh, 2 * nh);
@@ -396,7 +404,7 @@ NormalEquations TrajectoryNormalEquations::Accumulate(double const* const* slot_
       solver.Factor(a, border_c, border_d);
     };
 
-    Eigen::VectorXd c = solve && !same_point ? t.start : kept_[i];
+    Eigen::VectorXd c = solve && !same_point ? warm_[i] : kept_[i];
     double cost = EvaluateTarget(t, at, c, slot_parameters, &terms);
     normal_equations(c, terms);
     const int iterations = solve && !same_point ? kMaxTargetIterations : 0;

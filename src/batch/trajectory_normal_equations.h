@@ -30,6 +30,13 @@
 // its Jacobians in (β, Δt, p) are those of the joint problem's
 // TrajectoryPlotCost: automatic differentiation of the one measurement
 // model, TrajectoryPlotMeasurement; ∂e/∂Δt = ∂e/∂Δt|_p - ∂e/∂p v(τ).
+// Within one evaluation Δt is fixed, so is each plot's τ and its radar's
+// pose there: it is computed once (TrajectoryPlotMeasurement::PoseAt,
+// PoseAndRateAt) and the inner solve differentiates only the measurement at
+// that pose in x_enu (3 dual parts, EvaluateAtPose), the outer Jacobians in
+// β and Δt at the solved trajectory (8 dual parts, JacobiansAtPose), both
+// checked against the autodiff of the whole measurement
+// (tests/batch/trajectory_test.cc).
 //
 // An axis with motion noise σ = 0 (w = 0 on it: a straight line) is two
 // parameters instead of a band, α and β of c_i = α + β i, which every plot
@@ -117,8 +124,9 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
   // held-axis line weight g = k + b_1 + 2 b_2.
   Eigen::Vector3d PositionAt(const Target& t, const Eigen::VectorXd& x, int k, const double* b, double g,
                              const double* db, Eigen::Vector3d* velocity) const;
-  // Per plot of t its spline weights at τ and its radar's pose there.
-  void PrepareTarget(const Target& t, double const* const* slot_parameters, std::vector<PlotAt>* at) const;
+  // Per plot of t its spline weights at τ and its radar's pose there (and
+  // the pose's derivative in Δt if rates).
+  void PrepareTarget(const Target& t, double const* const* slot_parameters, bool rates, std::vector<PlotAt>* at) const;
   // The residuals at trajectory c and their Jacobians in c; the cost.
   double EvaluateTarget(const Target& t, const std::vector<PlotAt>& at, const Eigen::VectorXd& c,
                         double const* const* slot_parameters, Terms* out) const;

@@ -104,6 +104,57 @@ class TrajectoryPlotMeasurement {
     return pose;
   }
 
+  // PoseAt(dt) and its derivative in Δt (the same computation carried out
+  // in dual numbers through the track: ∂τ/∂Δt = -1).
+  void PoseAndRateAt(double dt, Pose* pose, Pose* rate) const {
+    using J = ceres::Jet<double, 1>;
+    J tau(g_.time_s - dt);
+    tau.v[0] = -1.0;
+    Vec3<J> radar;
+    Mat3<J> ecef_from_enu;
+    J att[3];
+    track_->At(tau, &radar, &ecef_from_enu, att);
+    const Mat3<J> enu_from_frame = ecef_from_enu.transpose() * frame_.ecef_from_enu.cast<J>();
+    const Vec3<J> offset = ecef_from_enu.transpose() * ((frame_.ecef_from_enu * anchor_enu_).cast<J>() - radar);
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        pose->enu_from_frame(i, j) = enu_from_frame(i, j).a;
+        rate->enu_from_frame(i, j) = enu_from_frame(i, j).v[0];
+      }
+      pose->offset[i] = offset[i].a;
+      rate->offset[i] = offset[i].v[0];
+      pose->attitude[i] = att[i].a;
+      rate->attitude[i] = att[i].v[0];
+    }
+  }
+
+  // ∂e/∂β (row-major 3x7) and ∂e/∂Δt at fixed p, from the pose and its
+  // rate of PoseAndRateAt: ResidualAtEnu differentiated in β, x_enu and the
+  // attitude (8 dual parts), x_enu and the attitude moving with Δt at their
+  // rates. What automatic differentiation of operator() gives for blocks 0
+  // and 1.
+  void JacobiansAtPose(const Pose& pose, const Pose& rate, const double* bias, const double* p, double* jacobian_bias,
+                       double* jacobian_dt) const {
+    using J = ceres::Jet<double, kNumBiases + 1>;
+    const Eigen::Vector3d pp(p[0], p[1], p[2]);
+    const Eigen::Vector3d x = pose.enu_from_frame * pp + pose.offset;
+    const Eigen::Vector3d dx = rate.enu_from_frame * pp + rate.offset;
+    Vec3<J> xj;
+    J bj[kNumBiases], aj[3], r[3];
+    for (int i = 0; i < 3; ++i) {
+      xj[i] = J(x[i]);
+      xj[i].v[kNumBiases] = dx[i];
+      aj[i] = J(pose.attitude[i]);
+      aj[i].v[kNumBiases] = rate.attitude[i];
+    }
+    for (int b = 0; b < kNumBiases; ++b) bj[b] = J(bias[b], b);
+    ResidualAtEnu(xj, bj, aj, r);
+    for (int i = 0; i < 3; ++i) {
+      for (int b = 0; b < kNumBiases; ++b) jacobian_bias[kNumBiases * i + b] = r[i].v[b];
+      jacobian_dt[i] = r[i].v[kNumBiases];
+    }
+  }
+
   // The residual at the radar-ENU target position x_enu (the model and the
   // whitening: the part of operator() after the pose).
   template <typename T>

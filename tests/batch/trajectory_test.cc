@@ -152,7 +152,8 @@ TEST(TrajectoryPlotCost, JacobianMatchesFullAutoDiff) {
 // from ResidualAtEnu differentiated in x_enu) against automatic
 // differentiation of the whole measurement (TrajectoryPlotMeasurement's
 // operator(), the pose interpolated in Jets): the same residual and ∂e/∂p,
-// for each model, on a swaying platform.
+// and the outer Jacobians in β and Δt from the pose and its rate
+// (JacobiansAtPose), for each model, on a swaying platform.
 template <class Model>
 void ExpectPoseEvaluationMatchesAutoDiff() {
   Problem p = LoadTestProblem("chen2012_sway.json");
@@ -192,6 +193,17 @@ void ExpectPoseEvaluationMatchesAutoDiff() {
     for (double v : jp1) scale = std::max(scale, std::abs(v));
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(r2[k], r1[k], 1e-9 * (1.0 + std::abs(r1[k]))) << "plot " << m;
     for (int k = 0; k < 9; ++k) EXPECT_NEAR(jp2[k], jp1[k], 1e-12 * scale) << "plot " << m << " entry " << k;
+    TrajectoryPlotPose pose, rate;
+    functor->PoseAndRateAt(dt, &pose, &rate);
+    double jb2[3 * kNumBiases], jt2[3];
+    functor->JacobiansAtPose(pose, rate, bias.data(), position.data(), jb2, jt2);
+    for (int k = 0; k < 3 * kNumBiases; ++k) {
+      EXPECT_NEAR(jb2[k], jb[k], 1e-9 * (1.0 + std::abs(jb[k]))) << "plot " << m << " bias entry " << k;
+    }
+    double dt_scale = 0.0;
+    for (double v : jt) dt_scale = std::max(dt_scale, std::abs(v));
+    EXPECT_GT(dt_scale, 0.0);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(jt2[k], jt[k], 1e-9 * dt_scale) << "plot " << m << " time offset " << k;
     ++checked;
   }
   EXPECT_GT(checked, 10);
