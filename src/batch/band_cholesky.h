@@ -57,16 +57,33 @@ class BandMatrix {
 
   // x := A⁻¹ x with the factor of Factorize().
   void Solve(double* x) const {
+    ForwardSolve(x);
+    BackwardSolve(x);
+  }
+  // x := L⁻¹ x, then x := L⁻ᵀ x: the two halves of Solve.
+  void ForwardSolve(double* x) const {
     for (int j = 0; j < n_; ++j) {
       x[j] /= (*this)(j, j);
       const int last = std::min(n_ - 1, j + p_);
       for (int i = j + 1; i <= last; ++i) x[i] -= (*this)(i, j) * x[j];
     }
+  }
+  void BackwardSolve(double* x) const {
     for (int j = n_ - 1; j >= 0; --j) {
       const int last = std::min(n_ - 1, j + p_);
       double s = x[j];
       for (int i = j + 1; i <= last; ++i) s -= (*this)(i, j) * x[i];
       x[j] = s / (*this)(j, j);
+    }
+  }
+  // X := L⁻¹ X for every column of X at once (X with n rows, row-major:
+  // each step a row operation). Then XᵀA⁻¹X = (L⁻¹X)ᵀ(L⁻¹X).
+  template <class RowMajorMatrix>
+  void ForwardSolveRows(RowMajorMatrix* x) const {
+    for (int j = 0; j < n_; ++j) {
+      x->row(j) /= (*this)(j, j);
+      const int last = std::min(n_ - 1, j + p_);
+      for (int i = j + 1; i <= last; ++i) x->row(i) -= (*this)(i, j) * x->row(j);
     }
   }
   void Solve(Eigen::Ref<Eigen::VectorXd> x) const { Solve(x.data()); }

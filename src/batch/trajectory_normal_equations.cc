@@ -23,15 +23,19 @@ namespace {
 // rank-deficient A), the minimum-norm least-squares solution.
 class TargetSolver {
  public:
+  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+  // A = L Lᵀ, L = [L_B 0; Mᵀ L_S]: B = L_B L_Bᵀ (band), M = L_B⁻¹C,
+  // S = D - MᵀM = L_S L_Sᵀ.
   void Factor(const BandMatrix& a, const Eigen::MatrixXd& c, const Eigen::MatrixXd& d) {
     band_ = a;
-    c_ = c;
     ok_ = band_.Factorize();
+    m_.resize(c.rows(), c.cols());
     if (ok_ && d.rows() > 0) {
-      y_ = c;
-      band_.SolveColumns(&y_);
-      s_.compute(d - c.transpose() * y_);
-      ok_ = s_.info() == Eigen::Success && s_.vectorD().minCoeff() > 0.0;
+      m_ = c;
+      band_.ForwardSolveRows(&m_);
+      s_.compute(d - m_.transpose() * m_);
+      ok_ = s_.info() == Eigen::Success;
     }
     if (!ok_) {
       const int nb = a.size(), m = static_cast<int>(d.rows());
@@ -43,25 +47,42 @@ class TargetSolver {
       cod_.compute(full);
     }
   }
+  // True when A is positive definite and factored (else the minimum-norm
+  // solution of Solve, and no Forward).
+  bool ok() const { return ok_; }
+  // x := L⁻¹ x for the rows of x (x with A's size rows).
+  void Forward(RowMatrix* x) const {
+    const int nb = band_.size(), m = static_cast<int>(m_.cols());
+    auto top = x->topRows(nb);
+    band_.ForwardSolveRows(&top);
+    if (m == 0) return;
+    auto bottom = x->bottomRows(m);
+    bottom -= m_.transpose() * top;
+    s_.matrixL().solveInPlace(bottom);
+  }
   void Solve(double* x) const {
-    const int nb = band_.size(), m = static_cast<int>(c_.cols());
+    const int nb = band_.size(), m = static_cast<int>(m_.cols());
     if (!ok_) {
       const Eigen::Map<Eigen::VectorXd> v(x, nb + m);
       const Eigen::VectorXd s = cod_.solve(Eigen::VectorXd(v));
       std::copy(s.data(), s.data() + s.size(), x);
       return;
     }
-    band_.Solve(x);
-    if (m == 0) return;
-    Eigen::Map<Eigen::VectorXd> xb(x, nb), xc(x + nb, m);
-    xc = s_.solve(Eigen::VectorXd(xc - c_.transpose() * xb));
-    xb -= y_ * xc;
+    band_.ForwardSolve(x);
+    if (m > 0) {
+      Eigen::Map<Eigen::VectorXd> xb(x, nb), xc(x + nb, m);
+      xc -= m_.transpose() * xb;
+      s_.matrixL().solveInPlace(xc);
+      s_.matrixU().solveInPlace(xc);
+      xb -= m_ * xc;
+    }
+    band_.BackwardSolve(x);
   }
 
  private:
   BandMatrix band_;
-  Eigen::MatrixXd c_, y_;
-  Eigen::LDLT<Eigen::MatrixXd> s_;
+  RowMatrix m_;
+  Eigen::LLT<Eigen::MatrixXd> s_;
   bool ok_ = false;
   Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod_;
 };
@@ -446,6 +467,17 @@ NormalEquations TrajectoryNormalEquations::Accumulate(double const* const* slot_
         hcb.block<1, kSlotSize>(nb + 2 * h, col) += jpt_jb.row(t.held_axes[h]);
         hcb.block<1, kSlotSize>(nb + 2 * h + 1, col) += a.g * jpt_jb.row(t.held_axes[h]);
       }
+    }
+    if (solver.ok()) {
+      // hcbᵀA⁻¹hcb = WᵀW, W = L⁻¹hcb: one forward substitution of every
+      // column at once instead of a solve per column.
+      TargetSolver::RowMatrix w(m, n + 1);
+      w.leftCols(n) = hcb;
+      w.col(n) = grad;
+      solver.Forward(&w);
+      out.g.noalias() -= w.leftCols(n).transpose() * w.col(n);
+      out.h.noalias() -= w.leftCols(n).transpose() * w.leftCols(n);
+      return;
     }
     out.g.noalias() -= hcb.transpose() * y;
     Eigen::MatrixXd z = hcb;
