@@ -246,6 +246,11 @@ void TrajectoryNormalEquations::GetBlock(int i, double* block) const {
     for (int k = 0; k < grid_.intervals(); ++k) block[WhiteAccelerationGrid::AccelerationIndex(k) + a] = 0.0;
 }
 
+void TrajectoryNormalEquations::StartFromLast() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  warm_ = kept_;
+}
+
 void TrajectoryNormalEquations::SetBlock(int i, const double* block) {
   const std::lock_guard<std::mutex> lock(mutex_);
   FromBlock(targets_[i], block, &kept_[i]);
@@ -443,7 +448,6 @@ NormalEquations TrajectoryNormalEquations::Accumulate(double const* const* slot_
           normal_equations(c, terms);
         });
     if (solve) kept_[i] = c;
-    if (solve && jacobians) warm_[i] = c;
     // The target's cost at its optimal trajectory to second order from the
     // last iterate, and the Schur complement of the trajectory.
     Eigen::VectorXd y = grad;

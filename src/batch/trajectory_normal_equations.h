@@ -17,8 +17,9 @@
 // band of half-width 8 (batch/band_cholesky.h: O(N) per factorisation
 // instead of the O(N³) of the dense 612-wide block Ceres' Schur solver
 // eliminates). Each evaluation solves every target's problem by
-// Gauss-Newton from the trajectory the problem started with (so the
-// result is a function of (β, Δt) alone; steps halved while they do not
+// Gauss-Newton from the trajectories StartFromLast() last kept (at first
+// those the problem started with; between two calls the result is a
+// function of (β, Δt) alone, to the inner tolerance of the start; steps halved while they do not
 // decrease the target's cost, the stop and the unchecked small steps of
 // kTargetDecrement / kTargetUncheckedDecrement), then accumulates per
 // target the Schur complement of its trajectory,
@@ -98,6 +99,14 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
+  // Later solves start from the trajectories of the last evaluation (kept)
+  // instead of those they started from so far (at first the start). Called
+  // by TrajectoryProblem::Solve after each accepted Levenberg-Marquardt
+  // step, whose Jacobian evaluation is at the new iterate: its trial points
+  // are near it. Between two calls an evaluation is a function of its
+  // point alone (the ThreadSafety tests).
+  void StartFromLast();
+
   // Target i's kept trajectory as a [p0, v0, w] block / set from one.
   void GetBlock(int i, double* block) const;
   void SetBlock(int i, const double* block);
@@ -154,9 +163,7 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
 
   mutable std::mutex mutex_;  // guards kept_, warm_, evaluated_at_, evaluated_
   mutable std::vector<Eigen::VectorXd> kept_;  // per target, spline coefficients
-  // Per target the trajectory a solve starts from: the one at the last
-  // evaluation with Jacobians (Levenberg-Marquardt's current iterate, whose
-  // trial points are near it), the start before that.
+  // Per target the trajectory a solve starts from (StartFromLast).
   mutable std::vector<Eigen::VectorXd> warm_;
   mutable std::vector<double> evaluated_at_;
   mutable bool evaluated_ = false;

@@ -73,6 +73,22 @@ constexpr int kTrajectoryIntervalsPerStamp = 4;
 constexpr long kMaxTrajectoryIntervals = 1000000;
 constexpr double kMaxTrajectoryOriginLeadS = 1e6;
 
+// After each accepted step (its Jacobian evaluation is at the new iterate)
+// the fast path's solves start from that iterate's trajectories: a trial
+// point started from the problem's start re-solved every trajectory from
+// scratch and cost ~3 evaluations with Jacobians (docs/trajectory.md).
+class WarmStart final : public ceres::IterationCallback {
+ public:
+  explicit WarmStart(TrajectoryNormalEquations* f) : f_(f) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (s.step_is_successful) f_->StartFromLast();
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  TrajectoryNormalEquations* f_;
+};
+
 }  // namespace
 
 double DefaultTrajectoryInterval(const CalibrationData& data) {
@@ -427,6 +443,8 @@ ceres::Solver::Summary TrajectoryProblem::Solve() {
     // A problem in the biases and clock offsets only (8 per radar).
     o.linear_solver_type = ceres::DENSE_QR;
     o.initial_trust_region_radius = kTrajectoryInitialTrustRegionRadius;
+    WarmStart warm(fast_);
+    o.callbacks.push_back(&warm);
     ceres::Solver::Summary summary;
     ceres::Solve(o, problem_.get(), &summary);
     VLOG(1) << summary.FullReport();
