@@ -17,8 +17,9 @@
 // band of half-width 8 (batch/band_cholesky.h: O(N) per factorisation
 // instead of the O(N³) of the dense 612-wide block Ceres' Schur solver
 // eliminates). Each evaluation solves every target's problem by
-// Gauss-Newton from the trajectory the problem started with (so the
-// result is a function of (β, Δt) alone; steps halved while they do not
+// Gauss-Newton from the trajectories StartFromLast() last kept (at first
+// those the problem started with; between two calls the result is a
+// function of (β, Δt) alone, to the inner tolerance of the start; steps halved while they do not
 // decrease the target's cost, the stop and the unchecked small steps of
 // kTargetDecrement / kTargetUncheckedDecrement), then accumulates per
 // target the Schur complement of its trajectory,
@@ -30,6 +31,13 @@
 // its Jacobians in (β, Δt, p) are those of the joint problem's
 // TrajectoryPlotCost: automatic differentiation of the one measurement
 // model, TrajectoryPlotMeasurement; ∂e/∂Δt = ∂e/∂Δt|_p - ∂e/∂p v(τ).
+// Within one evaluation Δt is fixed, so is each plot's τ and its radar's
+// pose there: it is computed once (TrajectoryPlotMeasurement::PoseAt,
+// PoseAndRateAt) and the inner solve differentiates only the measurement at
+// that pose in x_enu (3 dual parts, EvaluateAtPose), the outer Jacobians in
+// β and Δt at the solved trajectory (8 dual parts, JacobiansAtPose), both
+// checked against the autodiff of the whole measurement
+// (tests/batch/trajectory_test.cc).
 //
 // An axis with motion noise σ = 0 (w = 0 on it: a straight line) is two
 // parameters instead of a band, α and β of c_i = α + β i, which every plot
@@ -70,6 +78,7 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
   // data, tracks (one per radar) and frame must outlive this object.
   TrajectoryNormalEquations(const CalibrationData& data, ModelKind model, const WhiteAccelerationGrid& grid,
                             const TrajectoryFrame& frame, const std::vector<RadarTrack>* tracks, int threads);
+  ~TrajectoryNormalEquations() override;
 
   // A target: its plots (indices into data.plots), anchor (fusion-centre
   // ENU), motion noise σ (0: that axis held at w = 0), reference reports, and the
@@ -90,6 +99,14 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
+  // Later solves start from the trajectories of the last evaluation (kept)
+  // instead of those they started from so far (at first the start). Called
+  // by TrajectoryProblem::Solve after each accepted Levenberg-Marquardt
+  // step, whose Jacobian evaluation is at the new iterate: its trial points
+  // are near it. Between two calls an evaluation is a function of its
+  // point alone (the ThreadSafety tests).
+  void StartFromLast();
+
   // Target i's kept trajectory as a [p0, v0, w] block / set from one.
   void GetBlock(int i, double* block) const;
   void SetBlock(int i, const double* block);
@@ -108,15 +125,23 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
     int band_size = 0, size = 0;
     Eigen::VectorXd start;
   };
-  struct Terms;  // one evaluation of a target's residuals (the .cc)
+  struct Terms;   // one evaluation of a target's residuals (the .cc)
+  struct PlotAt;  // per plot what one evaluation holds fixed: its τ (the .cc)
 
   void FromBlock(const Target& t, const double* block, Eigen::VectorXd* x) const;
   // Position (and velocity, if db) at spline interval k with weights b,
   // held-axis line weight g = k + b_1 + 2 b_2.
   Eigen::Vector3d PositionAt(const Target& t, const Eigen::VectorXd& x, int k, const double* b, double g,
                              const double* db, Eigen::Vector3d* velocity) const;
-  double EvaluateTarget(const Target& t, const Eigen::VectorXd& c, double const* const* slot_parameters,
-                        bool jacobians, Terms* out) const;
+  // Per plot of t its spline weights at τ and its radar's pose there (and
+  // the pose's derivative in Δt if rates).
+  void PrepareTarget(const Target& t, double const* const* slot_parameters, bool rates, std::vector<PlotAt>* at) const;
+  // The residuals at trajectory c and their Jacobians in c; the cost.
+  double EvaluateTarget(const Target& t, const std::vector<PlotAt>& at, const Eigen::VectorXd& c,
+                        double const* const* slot_parameters, Terms* out) const;
+  // out's Jacobians in (β, Δt) at c (out evaluated at c).
+  void OuterJacobians(const Target& t, const std::vector<PlotAt>& at, const Eigen::VectorXd& c,
+                      double const* const* slot_parameters, Terms* out) const;
 
   const CalibrationData& data_;
   const ModelKind model_;
@@ -127,13 +152,19 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
   std::vector<int> slot_of_radar_;
   std::vector<int> slot_radars_;
   std::vector<Target> targets_;
-  // Per plot (index into data.plots) its measurement functor (autodiff over
-  // β, Δt, p; the anchor is that of its target).
-  std::vector<std::unique_ptr<ceres::CostFunction>> plot_costs_;
+  // Per plot (index into data.plots) its measurement (the .cc: the pose at
+  // τ, e and ∂e/∂p at a pose, and the autodiff over β, Δt, p; the anchor is
+  // that of its target).
+  struct PlotModel;
+  template <class Model>
+  struct PlotModelOf;
+  std::vector<std::unique_ptr<PlotModel>> plot_costs_;
   std::vector<int> plot_cost_of_;  // data.plots index -> plot_costs_ index, -1 if unused
 
-  mutable std::mutex mutex_;  // guards kept_, evaluated_at_, evaluated_
+  mutable std::mutex mutex_;  // guards kept_, warm_, evaluated_at_, evaluated_
   mutable std::vector<Eigen::VectorXd> kept_;  // per target, spline coefficients
+  // Per target the trajectory a solve starts from (StartFromLast).
+  mutable std::vector<Eigen::VectorXd> warm_;
   mutable std::vector<double> evaluated_at_;
   mutable bool evaluated_ = false;
 };
