@@ -52,6 +52,7 @@
 #ifndef RADREG_BATCH_PAIRWISE_LINEARISATION_H_
 #define RADREG_BATCH_PAIRWISE_LINEARISATION_H_
 
+#include <cmath>
 #include <type_traits>
 #include <vector>
 
@@ -63,6 +64,7 @@
 #include "batch/plot_geometry.h"
 #include "batch/zenith_branch.h"
 #include "model/measurement.h"
+#include "model/polar.h"
 #include "residuals/analytic_models.h"
 #include "residuals/pairwise_residual.h"
 #include "residuals/pairwise_residual_analytic.h"
@@ -83,30 +85,6 @@ inline PlotGeometry NoiseFreePlot(const PlotGeometry& g, const Polar<double>& m,
   return out;
 }
 
-namespace pairwise_internal {
-
-template <class Model>
-inline constexpr bool kIsRotation = std::is_same_v<Model, RotationAnalytic>;
-
-// Step 1 for one plot: X - origin at β, and the covariance of X at the
-// measured plot (*covariance).
-template <class Model>
-Eigen::Vector3d ImpliedPosition(const PlotGeometry& g, const double* bias, const AttitudeRotation* cached,
-                                const Eigen::Vector3d& origin, Eigen::Matrix3d* covariance) {
-  if constexpr (kIsRotation<Model>) {
-    BiasJacobian d;
-    const Eigen::Vector3d x = RotationAnalytic::EnuFromPlot(g, bias, cached, &d);
-    *covariance = EcefCovarianceFromRotationJacobian(g, d);
-    return EcefRelativeFromEnu(g, x, origin);
-  } else {
-    const Eigen::Vector3d x = Model::EnuFromPlot(g, bias, cached, nullptr);
-    *covariance = PlotEcefCovarianceAnalytic(g, bias, cached);
-    return EcefRelativeFromEnu(g, x, origin);
-  }
-}
-
-}  // namespace pairwise_internal
-
 // E[x(m̂ + δ)] - x(m̂) to second order in the noise δ ~ N(0, diag(σ²)) of a
 // plot, for the rotation model's inverse x = T(a + β) p(r', θ', ε')
 // (r' = (r - Δr)/(1 + kr), θ' = θ - Δθ, ε' = ε - Δε; eq. 6a):
@@ -116,11 +94,17 @@ Eigen::Vector3d ImpliedPosition(const PlotGeometry& g, const double* bias, const
 // at the noise-free point x_enu (radar ENU). Checked against quadrature of
 // the model's inverse (tests/batch/pairwise_consistency_test.cc).
 // `rot` is T(a + β) of the plot's platform (PlotRotation).
-inline Eigen::Vector3d ConversionBiasEnu(const PlotGeometry& g, const Eigen::Vector3d& x_enu,
+// `sigma`: the plot's (σr, σθ, σε).
+inline Eigen::Vector3d ConversionBiasEnu(const double* sigma, const Eigen::Vector3d& x_enu,
                                          const AttitudeRotation& rot) {
   const Eigen::Vector3d p = rot.t.transpose() * x_enu;
-  const double s_az = g.sigma[1] * g.sigma[1], s_el = g.sigma[2] * g.sigma[2];
+  const double s_az = sigma[1] * sigma[1], s_el = sigma[2] * sigma[2];
   return -0.5 * (s_az * (rot.t * Eigen::Vector3d(p.x(), p.y(), 0.0)) + s_el * x_enu);
+}
+
+inline Eigen::Vector3d ConversionBiasEnu(const PlotGeometry& g, const Eigen::Vector3d& x_enu,
+                                         const AttitudeRotation& rot) {
+  return ConversionBiasEnu(g.sigma, x_enu, rot);
 }
 
 inline Eigen::Vector3d ConversionBiasEnu(const PlotGeometry& g, const Eigen::Vector3d& x_enu, const double* bias,
@@ -128,6 +112,157 @@ inline Eigen::Vector3d ConversionBiasEnu(const PlotGeometry& g, const Eigen::Vec
   AttitudeRotation scratch;
   return ConversionBiasEnu(g, x_enu, PlotRotation(g.attitude, bias, cached, &scratch));
 }
+
+// What the rotation model's consistent linearisation reads of a plot: the
+// measured range and the direction cosines of the measured angles (eq. 6a
+// without a sine per plot and pass), the sigmas (σr, σθ, σε), T(L, λ) and
+// the radar's position relative to the group's origin. The fast path keeps
+// them in its compact pair records (PairwiseNormalEquations, instead of
+// reading the 392-byte PlotGeometry of each plot in every pass);
+// RotationPlotOf takes them from a PlotGeometry. The platform's rotation
+// T(a + β) is passed separately (PlotRotation).
+struct RotationPlotInputs {
+  double range;
+  DirectionCosines direction;
+  const double* sigma;
+  const Eigen::Matrix3d* ecef_from_enu;
+  Eigen::Vector3d radar;  // ECEF minus the origin
+};
+
+inline RotationPlotInputs RotationPlotOf(const PlotGeometry& g, const Eigen::Vector3d& origin) {
+  return {g.measured.range, DirectionCosinesOf(g.measured.azimuth, g.measured.elevation), g.sigma,
+          &g.ecef_from_enu, g.radar_ecef - origin};
+}
+
+// C = L Lᵀ of a symmetric positive definite 3 x 3 (the lower triangle
+// read, as Eigen::LLT does, and the same algorithm), with the triangular
+// solves written out for fixed sizes: Eigen's LLT<Matrix3d> takes its
+// generic loop and its solve of a 3 x 7 right-hand side the dynamic
+// triangular kernel (together 10 % of a fused pass over the pairs).
+class Cholesky3 {
+ public:
+  explicit Cholesky3(const Eigen::Matrix3d& c) {
+    l00_ = std::sqrt(c(0, 0));
+    i00_ = 1.0 / l00_;
+    l10_ = c(1, 0) * i00_;
+    l20_ = c(2, 0) * i00_;
+    l11_ = std::sqrt(c(1, 1) - l10_ * l10_);
+    i11_ = 1.0 / l11_;
+    l21_ = (c(2, 1) - l20_ * l10_) * i11_;
+    l22_ = std::sqrt(c(2, 2) - l20_ * l20_ - l21_ * l21_);
+    i22_ = 1.0 / l22_;
+  }
+  // L⁻¹ B, column by column.
+  template <int N>
+  Eigen::Matrix<double, 3, N> SolveL(const Eigen::Matrix<double, 3, N>& b) const {
+    Eigen::Matrix<double, 3, N> y;
+    y.row(0) = b.row(0) * i00_;
+    y.row(1) = (b.row(1) - l10_ * y.row(0)) * i11_;
+    y.row(2) = (b.row(2) - l20_ * y.row(0) - l21_ * y.row(1)) * i22_;
+    return y;
+  }
+  // C⁻¹ b = L⁻ᵀ L⁻¹ b.
+  Eigen::Vector3d Solve(const Eigen::Vector3d& b) const {
+    const Eigen::Vector3d y = SolveL<1>(b);
+    Eigen::Vector3d x;
+    x[2] = y[2] * i22_;
+    x[1] = (y[1] - l21_ * x[2]) * i11_;
+    x[0] = (y[0] - l10_ * x[1] - l20_ * x[2]) * i00_;
+    return x;
+  }
+
+ private:
+  double l00_, l10_, l20_, l11_, l21_, l22_;
+  double i00_, i11_, i22_;  // 1 / the diagonal
+};
+
+namespace pairwise_internal {
+
+template <class Model>
+inline constexpr bool kIsRotation = std::is_same_v<Model, RotationAnalytic>;
+
+// Step 1 for one plot, rotation model: X - origin at β (angle_biases: the
+// direction cosines of (Δθ, Δε), rot: the plot's T(a + β)) and the
+// covariance of X at the measured plot.
+inline Eigen::Vector3d ImpliedPositionRotation(const RotationPlotInputs& g, const double* bias,
+                                               const DirectionCosines& angle_biases, const AttitudeRotation& rot,
+                                               Eigen::Matrix3d* covariance) {
+  BiasJacobian d;
+  const Eigen::Vector3d x = RotationAnalytic::EnuFromPlatformPoint(
+      PlatformFromMeasurement(g.range, g.direction, angle_biases, bias), rot, bias, &d);
+  *covariance = EcefCovarianceFromRotationJacobian(*g.ecef_from_enu, g.sigma, d);
+  return g.radar + *g.ecef_from_enu * x;
+}
+
+// Step 3 for one plot, rotation model (the direction of g is not read):
+// at the fused target (relative to the origin), T ∂x/∂β at the noise-free
+// plot (*jacobian, ECEF), the covariance there and the conversion bias
+// (ECEF). The rotation model's inverse is exact: at m̂ = MeasureFromEnu(x_enu)
+// its platform point PlatformFromMeasurement(m̂, β) is T(a + β)ᵀ x_enu, so
+// EnuFromPlot(m̂) is EnuFromPlatformPoint of that point, without the
+// trigonometry of m̂ and back (the reference goes through m̂).
+inline void AtFusedTargetRotation(const RotationPlotInputs& g, const Eigen::Vector3d& fused, const double* bias,
+                                  const AttitudeRotation& rot, PairJacobian* jacobian, Eigen::Matrix3d* covariance,
+                                  Eigen::Vector3d* conversion_bias) {
+  const Eigen::Matrix3d& t = *g.ecef_from_enu;
+  const Eigen::Vector3d x_enu = t.transpose() * (fused - g.radar);
+  *conversion_bias = t * ConversionBiasEnu(g.sigma, x_enu, rot);
+  BiasJacobian d;
+  RotationAnalytic::EnuFromPlatformPoint(rot.t.transpose() * x_enu, rot, bias, &d);
+  *covariance = EcefCovarianceFromRotationJacobian(t, g.sigma, d);
+  jacobian->noalias() = t * d;
+}
+
+}  // namespace pairwise_internal
+
+// A pair (a, b) with the rotation model (steps 1-4): e = W (d - b),
+// ∂e/∂β_a, ∂e/∂β_b at the fused geometry, both plots' radars relative to
+// one origin. angles_*: the direction cosines of each radar's (Δθ, Δε);
+// rot_*: each plot's T(a + β). The fast path calls it on its compact
+// records, LinearisePairFusedOnBranch on PlotGeometry.
+inline void LinearisePairFusedRotation(const RotationPlotInputs& a, const RotationPlotInputs& b,
+                                       const double* bias_a, const double* bias_b, const DirectionCosines& angles_a,
+                                       const DirectionCosines& angles_b, const AttitudeRotation& rot_a,
+                                       const AttitudeRotation& rot_b, Eigen::Vector3d* e, PairJacobian* jac_a,
+                                       PairJacobian* jac_b) {
+  using pairwise_internal::AtFusedTargetRotation;
+  using pairwise_internal::ImpliedPositionRotation;
+  Eigen::Matrix3d ca, cb;
+  const Eigen::Vector3d xa = ImpliedPositionRotation(a, bias_a, angles_a, rot_a, &ca);
+  const Eigen::Vector3d xb = ImpliedPositionRotation(b, bias_b, angles_b, rot_b, &cb);
+  const Eigen::Vector3d d = xa - xb;
+  // (C_a⁻¹ + C_b⁻¹)⁻¹ (C_a⁻¹ X_a + C_b⁻¹ X_b) = X_b + C_b (C_a + C_b)⁻¹ (X_a - X_b).
+  const Eigen::Vector3d fused = xb + cb * Cholesky3(ca + cb).Solve(d);
+  PairJacobian ta, tb;
+  Eigen::Vector3d ba, bb;
+  AtFusedTargetRotation(a, fused, bias_a, rot_a, &ta, &ca, &ba);
+  AtFusedTargetRotation(b, fused, bias_b, rot_b, &tb, &cb, &bb);
+  const Cholesky3 l(ca + cb);
+  *e = l.SolveL<1>(d - (ba - bb));
+  *jac_a = l.SolveL<kNumBiases>(ta);
+  *jac_b = -l.SolveL<kNumBiases>(tb);
+}
+
+namespace pairwise_internal {
+
+// Step 1 for one plot: X - origin at β, and the covariance of X at the
+// measured plot (*covariance).
+template <class Model>
+Eigen::Vector3d ImpliedPosition(const PlotGeometry& g, const double* bias, const AttitudeRotation* cached,
+                                const Eigen::Vector3d& origin, Eigen::Matrix3d* covariance) {
+  if constexpr (kIsRotation<Model>) {
+    AttitudeRotation scratch;
+    return ImpliedPositionRotation(RotationPlotOf(g, origin), bias,
+                                   DirectionCosinesOf(bias[kAzimuth], bias[kElevation]),
+                                   PlotRotation(g.attitude, bias, cached, &scratch), covariance);
+  } else {
+    const Eigen::Vector3d x = Model::EnuFromPlot(g, bias, cached, nullptr);
+    *covariance = PlotEcefCovarianceAnalytic(g, bias, cached);
+    return EcefRelativeFromEnu(g, x, origin);
+  }
+}
+
+}  // namespace pairwise_internal
 
 // The noise-free plot of step 3 for the model: the measurement m̂ of the
 // target at x_enu (radar ENU) and, for the ABCM, the equivalent errors'
@@ -149,25 +284,24 @@ template <class Model>
 void AtFusedTarget(const PlotGeometry& g, const Eigen::Vector3d& fused, const double* bias,
                    const AttitudeRotation* cached, const Eigen::Vector3d& origin, PairJacobian* jacobian,
                    Eigen::Matrix3d* covariance, Eigen::Vector3d* conversion_bias) {
-  const Eigen::Vector3d x_enu = EnuFromEcef<double>(g.radar_ecef - origin, g.ecef_from_enu, fused);
   AttitudeRotation scratch;
   const AttitudeRotation& rot = PlotRotation(g.attitude, bias, cached, &scratch);
-  *conversion_bias = g.ecef_from_enu * ConversionBiasEnu(g, x_enu, rot);
-  BiasJacobian d;
   if constexpr (kIsRotation<Model>) {
-    // The rotation model's inverse is exact: at m̂ = MeasureFromEnu(x_enu)
-    // its platform point PlatformFromMeasurement(m̂, β) is T(a + β)ᵀ x_enu,
-    // so EnuFromPlot(m̂) is EnuFromPlatformPoint of that point, without the
-    // trigonometry of m̂ and back (the reference goes through m̂).
-    RotationAnalytic::EnuFromPlatformPoint(rot.t.transpose() * x_enu, g.attitude, bias, &rot, &d);
-    *covariance = EcefCovarianceFromRotationJacobian(g, d);
+    // The direction is not read at the fused target.
+    const RotationPlotInputs in{g.measured.range, DirectionCosines{}, g.sigma, &g.ecef_from_enu,
+                                g.radar_ecef - origin};
+    AtFusedTargetRotation(in, fused, bias, rot, jacobian, covariance, conversion_bias);
+    return;
   } else {
+    const Eigen::Vector3d x_enu = EnuFromEcef<double>(g.radar_ecef - origin, g.ecef_from_enu, fused);
+    *conversion_bias = g.ecef_from_enu * ConversionBiasEnu(g, x_enu, rot);
+    BiasJacobian d;
     const Polar<double> m = Model::Predict(g, x_enu, bias, cached, nullptr, nullptr);
     const PlotGeometry at = NoiseFreePlotAt<true>(g, m, x_enu);
     Model::EnuFromPlot(at, bias, cached, &d);
     *covariance = PlotEcefCovarianceAnalytic(at, bias, cached);
+    jacobian->noalias() = g.ecef_from_enu * d;
   }
-  jacobian->noalias() = g.ecef_from_enu * d;
 }
 
 }  // namespace pairwise_internal
@@ -182,6 +316,15 @@ void LinearisePairFusedOnBranch(const PlotGeometry& a, const PlotGeometry& b, co
   using pairwise_internal::AtFusedTarget;
   using pairwise_internal::ImpliedPosition;
   const Eigen::Vector3d& origin = b.radar_ecef;
+  if constexpr (pairwise_internal::kIsRotation<Model>) {
+    AttitudeRotation scratch_a, scratch_b;
+    LinearisePairFusedRotation(RotationPlotOf(a, origin), RotationPlotOf(b, origin), bias_a, bias_b,
+                               DirectionCosinesOf(bias_a[kAzimuth], bias_a[kElevation]),
+                               DirectionCosinesOf(bias_b[kAzimuth], bias_b[kElevation]),
+                               PlotRotation(a.attitude, bias_a, cached_a, &scratch_a),
+                               PlotRotation(b.attitude, bias_b, cached_b, &scratch_b), e, jac_a, jac_b);
+    return;
+  }
   Eigen::Matrix3d ca, cb;
   const Eigen::Vector3d xa = ImpliedPosition<Model>(a, bias_a, cached_a, origin, &ca);
   const Eigen::Vector3d xb = ImpliedPosition<Model>(b, bias_b, cached_b, origin, &cb);

@@ -113,9 +113,14 @@ PairwiseNormalEquations::Pair PairwiseNormalEquations::MakePair(int plot_a, int 
   const PlotGeometry& b = data_.plots[plot_b];
   // Slots are renumbered in radar order by Finish(); until then they hold radars.
   auto view = [](const PlotGeometry& g) -> PlotView {
-    return {&g, g.measured.range, DirectionCosinesOf(g.measured.azimuth, g.measured.elevation),
+    return {&g,
+            g.measured.range,
+            DirectionCosinesOf(g.measured.azimuth, g.measured.elevation),
+            {g.sigma[0], g.sigma[1], g.sigma[2]},
+            g.measured.elevation,
             g.attitude.stabilized};
   };
+  if (fused_) return {view(a), view(b), a.radar, b.radar, a.ecef_from_enu, b.ecef_from_enu, a.radar_ecef - b.radar_ecef};
   return {view(a),
           view(b),
           a.radar,
@@ -298,7 +303,24 @@ NormalEquations PairwiseNormalEquations::AccumulateFused(double const* const* bi
                                                          int* zenith_undecidable) const {
   const int slots = static_cast<int>(slot_radars_.size());
   std::vector<AttitudeRotation> rotations(slots);
-  for (int s = 0; s < slots; ++s) rotations[s] = AttitudeRotationAt(bias[s], ReportedAttitude{});
+  std::vector<DirectionCosines> angle_biases(slots);  // of (Δθ, Δε)
+  for (int s = 0; s < slots; ++s) {
+    rotations[s] = AttitudeRotationAt(bias[s], ReportedAttitude{});
+    angle_biases[s] = DirectionCosinesOf(bias[s][kAzimuth], bias[s][kElevation]);
+  }
+  // The rotation model's pair of two stabilised plots away from the zenith
+  // from the pair record alone (the common case; RotationPlotInputs): the
+  // same steps as LinearisePairFused on the plots, without reading them.
+  auto compact = [&](const Pair& p) {
+    if constexpr (!pairwise_internal::kIsRotation<Model>) {
+      return false;
+    } else {
+      auto plain = [&](const PlotView& v, int slot) {
+        return v.stabilized && PlotReadings(v.elevation, v.sigma[2], bias[slot]) == DirectionReadings::kPlain;
+      };
+      return plain(p.a, p.slot_a) && plain(p.b, p.slot_b);
+    }
+  };
   const int pair_chunks = ChunkCount(static_cast<long>(pairs_.size()), kPairsPerChunk);
   const int group_chunks = ChunkCount(static_cast<long>(groups_.size()), kGroupsPerChunk);
   std::vector<NormalEquationSums> sums(pair_chunks + group_chunks, NormalEquationSums(slots));
@@ -319,8 +341,14 @@ NormalEquations PairwiseNormalEquations::AccumulateFused(double const* const* bi
       PairJacobian ja, jb;
       for (long i = begin; i < end; ++i) {
         const Pair& p = pairs_[i];
-        if (!LinearisePairFused<Model>(*p.a.plot, *p.b.plot, bias[p.slot_a], bias[p.slot_b], &rotations[p.slot_a],
-                                       &rotations[p.slot_b], &e, &ja, &jb)) {
+        if (compact(p)) {
+          // Origin: radar b's position (as LinearisePairFused takes it).
+          LinearisePairFusedRotation({p.a.range, p.a.direction, p.a.sigma, &p.wa, p.c},
+                                     {p.b.range, p.b.direction, p.b.sigma, &p.wb, Eigen::Vector3d::Zero()},
+                                     bias[p.slot_a], bias[p.slot_b], angle_biases[p.slot_a], angle_biases[p.slot_b],
+                                     rotations[p.slot_a], rotations[p.slot_b], &e, &ja, &jb);
+        } else if (!LinearisePairFused<Model>(*p.a.plot, *p.b.plot, bias[p.slot_a], bias[p.slot_b],
+                                              &rotations[p.slot_a], &rotations[p.slot_b], &e, &ja, &jb)) {
           ++undecidable[chunk];  // left out
           continue;
         }

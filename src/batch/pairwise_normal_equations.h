@@ -108,9 +108,11 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   // accumulation streams through the pairs instead of gathering from the
   // CalibrationData (measured: twice as fast at 10^6 plots): the measured
   // range and the direction cosines of the measured angles (model/polar.h:
-  // eq. 6a without a sine per plot). An unstabilised platform's attitude
-  // and everything the ABCM reads come from the plot itself. 56 bytes: the
-  // records of 10^6 pairs are 288 MB, each evaluation streams them and the
+  // eq. 6a without a sine per plot), and for the fused geometry the sigmas
+  // and the measured elevation (the zenith test, batch/zenith_branch.h).
+  // An unstabilised platform's attitude, a plot near the zenith and
+  // everything the ABCM reads come from the plot itself. 88 bytes: the
+  // records of 10^6 pairs are 352 MB, each evaluation streams them and the
   // kernel zeroes them once (0.3 s of system time at 368 bytes).
   // Default construction leaves every member uninitialised (BulkAllocator:
   // AddPairs writes each record once, in parallel).
@@ -118,11 +120,15 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
     const PlotGeometry* plot;  // in the CalibrationData
     double range;
     DirectionCosines direction;
+    double sigma[3];
+    double elevation;
     bool stabilized;
   };
   // A two-radar group: e = c + A x_a(β_a) - B x_b(β_b) with A = W T_a,
   // B = W T_b, c = W (X_as - X_bs) (W the whitening, T = T(L, λ) of each
-  // plot), all set up once.
+  // plot), all set up once. Fused: W = I (the weights are the
+  // linearisation's), so A = T_a, B = T_b and c = X_as - X_bs, which the
+  // rotation model's fused pass reads instead of the plots.
   struct Pair {
     PlotView a, b;
     int slot_a, slot_b;  // radars until Finish()

@@ -39,8 +39,12 @@ inline constexpr double kZenithNoiseSigmas = 5.0;
 inline constexpr double kZenithDecisiveSeparation = 10.0;
 
 // The readings a plot admits at its radar's biases.
+inline DirectionReadings PlotReadings(double measured_elevation, double sigma_elevation, const double* bias) {
+  return AdmissibleReadings(measured_elevation, bias[kElevation], kZenithNoiseSigmas * sigma_elevation);
+}
+
 inline DirectionReadings PlotReadings(const PlotGeometry& g, const double* bias) {
-  return AdmissibleReadings(g.measured.elevation, bias[kElevation], kZenithNoiseSigmas * g.sigma[2]);
+  return PlotReadings(g.measured.elevation, g.sigma[2], bias);
 }
 
 // Whether a plot is not simply its plain reading (cheap; the common case is

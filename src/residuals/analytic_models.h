@@ -153,7 +153,13 @@ struct RotationAnalytic {
   static Eigen::Vector3d EnuFromPlatformPoint(const Eigen::Vector3d& p, const ReportedAttitude& attitude,
                                               const double* bias, const AttitudeRotation* cached, BiasJacobian* d) {
     AttitudeRotation scratch;
-    const AttitudeRotation& rot = PlotRotation(attitude, bias, cached, &scratch);
+    return EnuFromPlatformPoint(p, PlotRotation(attitude, bias, cached, &scratch), bias, d);
+  }
+
+  // The same with the plot's platform rotation T(a + β) at β given
+  // (PlotRotation), for a caller that needs it more than once per plot.
+  static Eigen::Vector3d EnuFromPlatformPoint(const Eigen::Vector3d& p, const AttitudeRotation& rot,
+                                              const double* bias, BiasJacobian* d) {
     if (d != nullptr) {
       const double gain = 1.0 + bias[kRangeGain];
       const double range = p.norm();
@@ -300,14 +306,21 @@ using AbcmAboutZeroAnalytic = AbcmAnalyticOf<AbcmLinearization::kAboutZero>;
 //
 // EcefCovarianceFromRotationJacobian: the same from d = RotationAnalytic's
 // bias Jacobian at the plot (when the caller has it already).
-inline Eigen::Matrix3d EcefCovarianceFromRotationJacobian(const PlotGeometry& g, const BiasJacobian& d) {
+// With the plot's T(L, λ) and sigmas (σr, σθ, σε) given (the pairwise fast
+// path keeps them in its own records).
+inline Eigen::Matrix3d EcefCovarianceFromRotationJacobian(const Eigen::Matrix3d& ecef_from_enu, const double* sigma,
+                                                          const BiasJacobian& d) {
   Eigen::Matrix3d jac;
   jac.col(0) = -d.col(kRange);
   jac.col(1) = -d.col(kAzimuth);
   jac.col(2) = -d.col(kElevation);
-  const Eigen::Matrix3d j_ecef = g.ecef_from_enu * jac;
-  const Eigen::Vector3d var(g.sigma[0] * g.sigma[0], g.sigma[1] * g.sigma[1], g.sigma[2] * g.sigma[2]);
+  const Eigen::Matrix3d j_ecef = ecef_from_enu * jac;
+  const Eigen::Vector3d var(sigma[0] * sigma[0], sigma[1] * sigma[1], sigma[2] * sigma[2]);
   return j_ecef * var.asDiagonal() * j_ecef.transpose();
+}
+
+inline Eigen::Matrix3d EcefCovarianceFromRotationJacobian(const PlotGeometry& g, const BiasJacobian& d) {
+  return EcefCovarianceFromRotationJacobian(g.ecef_from_enu, g.sigma, d);
 }
 
 inline Eigen::Matrix3d PlotEcefCovarianceAnalytic(const PlotGeometry& g, const double* bias,

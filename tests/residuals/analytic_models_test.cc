@@ -12,11 +12,14 @@
 #include <memory>
 #include <vector>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "support/plot_scene.h"
 #include "batch/ml_normal_equations.h"
 #include "batch/normal_equations.h"
+#include "batch/pairwise_linearisation.h"
 #include "batch/pairwise_normal_equations.h"
 #include "batch/plot_geometry.h"
 #include "geodesy/geodesy.h"
@@ -410,6 +413,86 @@ TEST(NormalEquations, ThreadsDoNotChangeTheBits) {
     EXPECT_TRUE(ml[k].jtj == ml[0].jtj);
     EXPECT_TRUE(ml[k].jtr == ml[0].jtr);
   }
+}
+
+// The fused geometry's pass (PairwiseNormalEquations::Relinearise: for the
+// rotation model the pairs of two stabilised plots away from the zenith
+// straight from the compact pair records, LinearisePairFusedRotation with
+// the fixed-size whitening Cholesky3; the others, e.g. every swaying plot,
+// through the plots) against the sums of the reference linearisation pair
+// by pair (LineariseGroupReference: automatic differentiation of the
+// templated model, the noise-free plot through Predict, Eigen's LLT,
+// dynamic matrices), at two bias points, both models. The reference orders
+// the difference the other way (X_b - X_a): e and J change sign, H, g and s
+// do not. The two differ by rounding only: the whitening L⁻¹ of a pair's C
+// (condition number ≲ (r σθ / σr)² ≈ 1e4 here) carries a relative error
+// ~κ ε ≈ 2e-12 into each pair's rows, and the sums add positive terms
+// (H's diagonal, s) or terms bounded by them (Cauchy-Schwarz: |g_i| ≤
+// sqrt(H_ii s)): 1e-9 of those scales, a margin of ~500. A faster pass that
+// changed the fixed point (a different C, J̃ or b) would move H, g or s by
+// far more (the fixed point is where g + prior gradient vanishes).
+TEST_P(Aggregates, FusedPairwiseSumsMatchTheReferenceLinearisation) {
+  const Chen2012Data d = LoadChen2012(GetParam());
+  std::vector<BiasVector> off = d.at;
+  for (BiasVector& b : off) {
+    b[kElevation] += DegToRad(0.05);
+    b[kRangeGain] += 1e-3;
+    b[kRoll] -= DegToRad(0.2);
+  }
+  for (ModelKind model : {ModelKind::kRotation, ModelKind::kAbcm}) {
+    PairwiseNormalEquations fused(d.data, model, 2, /*fused=*/true);
+    for (const PlotGroup& group : d.data.groups)
+      if (group.members.size() == 2) fused.AddPair(group.members[0], group.members[1], Eigen::Matrix3d::Identity());
+    fused.Finish();
+    ASSERT_EQ(fused.slot_radars(), (std::vector<int>{0, 1}));
+    ASSERT_GT(fused.num_pairs(), 100);
+    for (const std::vector<BiasVector>& at : {d.at, off}) {
+      Eigen::MatrixXd h = Eigen::MatrixXd::Zero(14, 14);
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(14);
+      double s = 0;
+      for (const PlotGroup& group : d.data.groups) {
+        if (group.members.size() != 2) continue;
+        const PlotGeometry& a = d.data.plots[group.members[0]];
+        const PlotGeometry& b = d.data.plots[group.members[1]];
+        const std::vector<const PlotGeometry*> members = {&a, &b};
+        const std::vector<const double*> bias = {at[a.radar].data(), at[b.radar].data()};
+        const GroupLinearisation lin = model == ModelKind::kRotation
+                                           ? LineariseGroupReference<RotationModel>(members, bias)
+                                           : LineariseGroupReference<AbcmModel>(members, bias);
+        ASSERT_FALSE(lin.zenith_undecidable);
+        Eigen::Matrix<double, 3, 14> j;
+        j.leftCols<7>() = lin.jacobians[0];
+        j.rightCols<7>() = lin.jacobians[1];
+        h += j.transpose() * j;
+        g += j.transpose() * lin.e;
+        s += lin.e.squaredNorm();
+      }
+      const double* b[2] = {at[0].data(), at[1].data()};
+      fused.Relinearise(b);
+      const NormalEquations ne = fused.Accumulate(b, true);
+      for (int i = 0; i < 14; ++i)
+        for (int k = 0; k < 14; ++k)
+          EXPECT_NEAR(ne.jtj(i, k), h(i, k), 1e-9 * std::sqrt(h(i, i) * h(k, k))) << i << "," << k;
+      for (int i = 0; i < 14; ++i) EXPECT_NEAR(ne.jtr[i], g[i], 1e-9 * std::sqrt(h(i, i) * s)) << i;
+      EXPECT_NEAR(ne.squared_norm, s, 1e-9 * s);
+    }
+  }
+}
+
+// The fixed-size whitening against Eigen's LLT on a badly scaled
+// covariance (σr 10 m against 1 km of cross-range): L⁻¹B and C⁻¹b to
+// κ ε (κ = 1e4 here) relative to their norms.
+TEST(Cholesky3, MatchesEigenLlt) {
+  Eigen::Matrix3d q = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d c = q * Eigen::Vector3d(100.0, 1e6, 2.5e5).asDiagonal() * q.transpose();
+  const Eigen::LLT<Eigen::Matrix3d> llt(c);
+  const Cholesky3 mine(c);
+  Eigen::Matrix<double, 3, kNumBiases> rhs;
+  for (int i = 0; i < rhs.size(); ++i) rhs(i) = std::sin(1.0 + i) * (1.0 + i);
+  const Eigen::Matrix<double, 3, kNumBiases> expected = llt.matrixL().solve(rhs);
+  EXPECT_LT((mine.SolveL<kNumBiases>(rhs) - expected).norm(), 1e-11 * expected.norm());
+  const Eigen::Vector3d v(3.0, -2.0, 5.0);
+  EXPECT_LT((mine.Solve(v) - llt.solve(v)).norm(), 1e-11 * llt.solve(v).norm());
 }
 
 INSTANTIATE_TEST_SUITE_P(Problems, Aggregates, ::testing::Values("chen2012.json", "chen2012_sway.json"),
