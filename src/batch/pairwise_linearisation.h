@@ -187,9 +187,9 @@ inline constexpr bool kIsRotation = std::is_same_v<Model, RotationAnalytic>;
 inline Eigen::Vector3d ImpliedPositionRotation(const RotationPlotInputs& g, const double* bias,
                                                const DirectionCosines& angle_biases, const AttitudeRotation& rot,
                                                Eigen::Matrix3d* covariance) {
-  BiasJacobian d;
+  BiasJacobian d;  // only the noise's columns are read
   const Eigen::Vector3d x = RotationAnalytic::EnuFromPlatformPoint(
-      PlatformFromMeasurement(g.range, g.direction, angle_biases, bias), rot, bias, &d);
+      PlatformFromMeasurement(g.range, g.direction, angle_biases, bias), rot, bias, &d, /*attitude_columns=*/false);
   *covariance = EcefCovarianceFromRotationJacobian(*g.ecef_from_enu, g.sigma, d);
   return g.radar + *g.ecef_from_enu * x;
 }

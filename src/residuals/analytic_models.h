@@ -158,8 +158,11 @@ struct RotationAnalytic {
 
   // The same with the plot's platform rotation T(a + β) at β given
   // (PlotRotation), for a caller that needs it more than once per plot.
+  // attitude_columns = false leaves d's attitude columns (yaw, pitch,
+  // roll) unset: for a caller that reads only the offset columns (the
+  // noise's propagation, EcefCovarianceFromRotationJacobian).
   static Eigen::Vector3d EnuFromPlatformPoint(const Eigen::Vector3d& p, const AttitudeRotation& rot,
-                                              const double* bias, BiasJacobian* d) {
+                                              const double* bias, BiasJacobian* d, bool attitude_columns = true) {
     if (d != nullptr) {
       const double gain = 1.0 + bias[kRangeGain];
       const double range = p.norm();
@@ -171,7 +174,8 @@ struct RotationAnalytic {
       dp.col(kAzimuth) = -d_az;
       dp.col(kElevation) = -d_el;
       d->leftCols<4>().noalias() = rot.t * dp;
-      for (int k = 0; k < 3; ++k) d->col(kYaw + k).noalias() = rot.dt[k] * p;
+      if (attitude_columns)
+        for (int k = 0; k < 3; ++k) d->col(kYaw + k).noalias() = rot.dt[k] * p;
     }
     return rot.t * p;
   }
