@@ -566,6 +566,13 @@ ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Opt
       for (int b = 0; b < kNumBiases; ++b)
         if (!fixed_[r][b]) biases_[r][b] = next[kNumBiases * r + b];
     last_step = step;
+    // At the fixed point the aggregated path keeps the linear model it
+    // has (at x, less than 1e-8 σ from the solution g in the information
+    // metric): a pass over the pairs re-linearised at g would change the
+    // information and the cost there only by that step's first-order
+    // effect (~1e-8 of a σ's worth), the estimate not at all. The
+    // per-block paths re-linearise, for their robust weights.
+    if (converged && pairwise_normal_ != nullptr) break;
     Relinearise();
     if (converged) break;
   }
