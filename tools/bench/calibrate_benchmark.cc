@@ -8,7 +8,8 @@
 //     path (BatchOptions::reference_autodiff: one auto-differentiated
 //     functor per plot or pair, recomputing everything), 0 the fast path.
 //   BM_Phases/...: the same, split into set-up (BatchProblem), solve and
-//     information matrix, as counters (seconds).
+//     information matrix, as counters (seconds; solve_cpu_s: the
+//     solve's user + system time, all threads).
 //   BM_PairwiseAgainstMl/plots:P/abcm:M/measured:G: accuracy, not speed:
 //     the pairwise solution (G = 0 the fused geometry, the default; 1 the
 //     paper's measured-point variant) against ML with the same model on the
@@ -24,6 +25,8 @@
 // Build: cmake -S . -B build-bench -DRADREG_BUILD_BENCHMARKS=ON; run
 // build-bench/calibrate_benchmark; see BENCHMARKS.md.
 #include <chrono>
+
+#include <sys/resource.h>
 
 #include <benchmark/benchmark.h>
 #include <glog/logging.h>
@@ -68,11 +71,18 @@ void BM_Calibrate(benchmark::State& state) {
   state.counters["peak_rss_MB"] = PeakRssMb();
 }
 
+// User + system time of the process so far (all threads).
+double ProcessCpuSeconds() {
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 void BM_Phases(benchmark::State& state) {
   const BenchInput& in = CachedBenchInput(ScansFor(state.range(0)));
   const BatchOptions o = OptionsFor(state);
   const auto start = PriorMeans(in.data, in.sensors);
-  double setup = 0, solve = 0, info = 0;
+  double setup = 0, solve = 0, info = 0, solve_cpu = 0;
   int lm_iterations = 0, residual_evaluations = 0, jacobian_evaluations = 0, polish_steps = 0;
   using Clock = std::chrono::steady_clock;
   auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
@@ -81,8 +91,10 @@ void BM_Phases(benchmark::State& state) {
     BatchProblem bp(in.data, in.sensors, o, start);
     setup += since(t);
     t = Clock::now();
+    const double cpu0 = ProcessCpuSeconds();
     const ceres::Solver::Summary summary = bp.Solve();
     solve += since(t);
+    solve_cpu += ProcessCpuSeconds() - cpu0;
     lm_iterations = static_cast<int>(summary.iterations.size()) - 1;
     residual_evaluations = summary.num_residual_evaluations;
     jacobian_evaluations = summary.num_jacobian_evaluations;
@@ -95,6 +107,7 @@ void BM_Phases(benchmark::State& state) {
   const double n = static_cast<double>(state.iterations());
   state.counters["setup_s"] = setup / n;
   state.counters["solve_s"] = solve / n;
+  state.counters["solve_cpu_s"] = solve_cpu / n;  // user + sys of the whole process (every thread)
   state.counters["information_s"] = info / n;
   // Of the last solve: Ceres' evaluations (the fast pairwise path computes
   // the normal equations at every trial point and reuses them for the
