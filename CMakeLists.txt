@@ -44,6 +44,14 @@ target_compile_definitions(radreg_lib PUBLIC
 add_executable(radreg tools/radreg.cc)
 target_link_libraries(radreg PRIVATE radreg_lib)
 
+# The HTML report's script (report/html_report.h): found beside the
+# executable, in share/radreg/ of the build tree or ../share/radreg/ of an
+# installation.
+include(GNUInstallDirs)
+configure_file(tools/render_report.py ${CMAKE_CURRENT_BINARY_DIR}/share/radreg/render_report.py COPYONLY)
+install(TARGETS radreg RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES tools/render_report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/radreg)
+
 if(RADREG_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

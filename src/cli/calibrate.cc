@@ -20,6 +20,7 @@
 #include "io/reference_io.h"
 #include "io/sensors_io.h"
 #include "io/truth_io.h"
+#include "report/html_report.h"
 #include "report/limits.h"
 #include "report/report.h"
 #include "report/stability.h"
@@ -146,11 +147,12 @@ void CalibrateOptions::Check() const {
                     {observe ? "--at" : "--truth", truth_path},
                     {"--reference", reference_path},
                     {"--limits", limits_path}},
-                   {{"--report", report_path}, {"--rectified", rectified_path}});
+                   {{"--report", report_path}, {"--rectified", rectified_path}, {"--html", html_path}});
+  if (html_path == "-") throw UsageError("--html needs a file name (the page is written atomically)");
   if (!(window_s >= 0.0) || !std::isfinite(window_s))
     throw UsageError("--window_s must be a finite number of seconds >= 0 (0: no stability windows)");
-  if (observe && (window_s != 0.0 || !limits_path.empty()))
-    throw UsageError("--window_s and --limits are flags of 'radreg calibrate'");
+  if (observe && (window_s != 0.0 || !limits_path.empty() || !html_path.empty()))
+    throw UsageError("--window_s, --limits and --html are flags of 'radreg calibrate'");
   if (batch.max_iterations < 0) throw UsageError("--max_iterations must be >= 0");
   if (batch.threads < 1 || batch.threads > kMaxThreads)
     throw UsageError("--threads must be in [1, " + std::to_string(kMaxThreads) + "], got " +
@@ -327,6 +329,18 @@ int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
       human << "rectified plots written to " << options.rectified_path << "\n";
     }
   }
+  if (!options.observe && !options.html_path.empty()) {
+    if (!result.converged) {
+      LOG(ERROR) << "not writing " << options.html_path << ": the solver did not converge";
+    } else {
+      const std::string source = options.report_path.empty() || options.report_path == "-"
+                                     ? std::string("radreg calibrate --plots ") + options.plots_path
+                                     : options.report_path;
+      WriteHtmlReport(options.html_path, ReportForHtml(nlohmann::ordered_json(report), source, data, sensors), log,
+                      sensors, data);
+      human << "HTML report written to " << options.html_path << "\n";
+    }
+  }
   if (!options.observe && !result.converged) {
     LOG(ERROR) << "the solver did not converge (" << result.termination
                << "): the estimates are not to be used";
@@ -347,6 +361,7 @@ CalibrateOptions FromFlags(bool observe) {
   o.rectified_path = FLAGS_rectified;
   o.reference_path = FLAGS_reference;
   o.limits_path = FLAGS_limits;
+  o.html_path = FLAGS_html;
   o.window_s = FLAGS_window_s;
   try {
     o.batch.model = ParseAbcmLinearization(ParseModel(FLAGS_model), FLAGS_abcm_linearization);
@@ -390,7 +405,7 @@ CalibrateOptions FromFlags(bool observe) {
 }  // namespace
 
 int RunCalibrate(int argc, char** argv) {
-  if (!ParseCommandFlags("calibrate", __FILE__, {"plots", "sensors", "report", "model", "abcm_linearization", "threads"}, &argc, &argv))
+  if (!ParseCommandFlags("calibrate", __FILE__, {"plots", "sensors", "report", "model", "abcm_linearization", "threads", "html"}, &argc, &argv))
     return 0;
   if (!FLAGS_at.empty()) throw UsageError("--at is a flag of 'radreg observe' (calibrate takes --truth)");
   return CalibrateImpl(FromFlags(false), std::cout);

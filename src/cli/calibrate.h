@@ -36,6 +36,7 @@ struct CalibrateOptions {
   std::string rectified_path;  // calibrate only
   std::string reference_path;  // --reference (trajectory formulation)
   std::string limits_path;     // calibrate: --limits (SPEC §5.4 limits)
+  std::string html_path;       // calibrate: --html (report/html_report.h)
   double window_s = 0.0;       // calibrate: --window_s (SPEC §5.4 stability); 0: none
   BatchOptions batch;
   // --formulation auto (the default): batch.formulation is chosen from the

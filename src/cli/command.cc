@@ -52,6 +52,7 @@ const std::vector<Command>& Commands() {
       {"filter", "estimate the biases scan by scan with a recursive filter (history, SPEC §5.6)",
        RunFilter},
       {"compare", "check a filter history against a calibration report, in batch σ", RunCompare},
+      {"render", "an existing report (SPEC §5.4) with its plots and sensors as one HTML page (--html)", RunRender},
       {"montecarlo", "the paper's Monte Carlo: every estimator, RMSE, CRB, NEES, figures (SPEC §5.7)",
        RunMonteCarlo},
       {"montecarlo-merge", "combine Monte Carlo shards (--first_run/--runs) into one result",

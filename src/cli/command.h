@@ -61,6 +61,7 @@ int RunFilter(int argc, char** argv);
 int RunCompare(int argc, char** argv);
 int RunExport(int argc, char** argv);
 int RunImport(int argc, char** argv);
+int RunRender(int argc, char** argv);
 
 }  // namespace radreg
 

@@ -14,3 +14,6 @@ DEFINE_int32(threads, 2, "Threads (Ceres' in calibrate/observe; parallel runs in
 DEFINE_string(history, "", "Filter history CSV (SPEC §5.6): written by filter ('-' for stdout), read by compare.");
 DEFINE_string(radar, "", "Radars' ASTERIX sources, ID=SAC/SIC comma-separated (decimal), e.g. R1=25/1,R2=25/2 (SPEC §7).");
 DEFINE_double(earth_radius_factor, 4.0 / 3.0, "k of the 4/3-earth height model, R' = k * 6371000 m (SPEC §7).");
+DEFINE_string(html, "",
+              "calibrate, render: write the report as one self-contained HTML page with figures (residuals before and "
+              "after correction, geometry, observability, fit, stability) to this file (needs python3-matplotlib).");

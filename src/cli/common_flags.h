@@ -15,5 +15,6 @@ DECLARE_int32(threads);
 DECLARE_string(history);
 DECLARE_string(radar);
 DECLARE_double(earth_radius_factor);
+DECLARE_string(html);
 
 #endif  // RADREG_CLI_COMMON_FLAGS_H_
