@@ -2,14 +2,16 @@
 # Installs what radreg needs beyond a Debian 12 base image with g++, cmake,
 # GoogleTest and Google Benchmark. Idempotent: does nothing when all is there.
 # Must run as root (or via sudo) when something is missing. tshark (the
-# Wireshark ASTERIX dissector) is the reference decoder of the recording tests.
+# Wireshark ASTERIX dissector) is the reference decoder of the recording tests;
+# chromium (headless) opens the HTML report in its test.
 #   bash tools/install_deps.sh          what building and testing needs
 #   bash tools/install_deps.sh fuzz     also clang-14 and its libFuzzer and
 #                                       sanitizer runtimes (tools/fuzz.sh)
 set -euo pipefail
 packages=(libceres-dev libeigen3-dev libgeographiclib-dev libgflags-dev
           libgoogle-glog-dev nlohmann-json3-dev libfccp-dev
-          libgtest-dev libbenchmark-dev libssl-dev cmake g++ python3-matplotlib tshark)
+          libgtest-dev libbenchmark-dev libssl-dev cmake g++ python3-matplotlib tshark
+          chromium)
 for extra in "$@"; do
   case "$extra" in
     fuzz) packages+=(clang-14 libclang-rt-14-dev) ;;
