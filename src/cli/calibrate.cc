@@ -151,8 +151,8 @@ void CalibrateOptions::Check() const {
   if (html_path == "-") throw UsageError("--html needs a file name (the page is written atomically)");
   if (!(window_s >= 0.0) || !std::isfinite(window_s))
     throw UsageError("--window_s must be a finite number of seconds >= 0 (0: no stability windows)");
-  if (observe && (window_s != 0.0 || !limits_path.empty() || !html_path.empty()))
-    throw UsageError("--window_s, --limits and --html are flags of 'radreg calibrate'");
+  if (observe && (window_s != 0.0 || !limits_path.empty()))
+    throw UsageError("--window_s and --limits are flags of 'radreg calibrate'");
   if (batch.max_iterations < 0) throw UsageError("--max_iterations must be >= 0");
   if (batch.threads < 1 || batch.threads > kMaxThreads)
     throw UsageError("--threads must be in [1, " + std::to_string(kMaxThreads) + "], got " +

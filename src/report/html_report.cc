@@ -137,7 +137,13 @@ std::string ReadAll(const std::string& path) {
 }
 
 // Runs argv[0] (no shell) with stdout and stderr to files; the exit status.
+// Everything the child needs is prepared before fork (no allocation after
+// it: the process may have threads).
 int RunProcess(const std::vector<std::string>& argv, const std::string& out_path, const std::string& err_path) {
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  static const char kCannotRun[] = "cannot run the interpreter (execv failed)\n";
   const pid_t pid = fork();
   if (pid < 0) throw InputError(std::string("cannot start ") + argv[0] + ": " + std::strerror(errno));
   if (pid == 0) {
@@ -146,12 +152,8 @@ int RunProcess(const std::vector<std::string>& argv, const std::string& out_path
     if (out < 0 || err < 0) _exit(127);
     dup2(out, 1);
     dup2(err, 2);
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
     execv(args[0], args.data());
-    const std::string m = std::string("cannot run ") + argv[0] + ": " + std::strerror(errno) + "\n";
-    ssize_t ignored = write(2, m.data(), m.size());
+    ssize_t ignored = write(2, kCannotRun, sizeof kCannotRun - 1);
     (void)ignored;
     _exit(127);
   }
@@ -321,7 +323,7 @@ ordered_json FigureDataToJson(const HtmlReportInput& input, const PlotLog& log, 
   j["held_at_prior_mean"] = input.held;
   j["report"] = input.report;
   // The map: ENU (km) at the first plot's radar position.
-  const Geodetic origin = log.plots.empty() ? Geodetic{} : log.plots[data.plots.front().plot].radar_position;
+  const Geodetic origin = data.plots.empty() ? Geodetic{} : log.plots[data.plots.front().plot].radar_position;
   const Eigen::Vector3d o = EcefFromGeodetic(origin);
   const Eigen::Matrix3d enu_from_ecef = EcefFromEnuRotation(origin).transpose();
   const auto enu_km = [&](const Eigen::Vector3d& x) {

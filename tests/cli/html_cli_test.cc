@@ -264,6 +264,15 @@ TEST(HtmlCli, InstalledRadregFindsItsScript) {
   EXPECT_THAT(ReadBytes(page), HasSubstr("<section id=\"residuals\""));
   std::filesystem::remove(page);
 
+  // A script that fails: its error is radreg's, exit 1, no page.
+  WriteText(prefix + "/share/radreg/render_report.py", "raise RuntimeError('the figure broke')\n");
+  EXPECT_EQ(WEXITSTATUS(std::system((prefix + "/bin/radreg" + args).c_str())), 1);
+  EXPECT_THAT(ReadBytes(tmp.Sub("e.txt")),
+              HasSubstr("the HTML report for " + page + " was not written: /usr/bin/python3 " + prefix +
+                        "/share/radreg/render_report.py failed (exit 1): "));
+  EXPECT_THAT(ReadBytes(tmp.Sub("e.txt")), HasSubstr("RuntimeError: the figure broke"));
+  EXPECT_FALSE(std::filesystem::exists(page));
+
   const std::string alone = tmp.Sub("alone");
   std::filesystem::create_directories(alone);
   std::filesystem::copy_file(RADREG_BINARY, alone + "/radreg");
