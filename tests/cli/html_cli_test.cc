@@ -117,10 +117,15 @@ TEST(HtmlCli, ReferenceRunPageRendersInChromiumWithEverySectionAndNoRequest) {
   const Browser b = OpenInChromium(page, tmp);
   ASSERT_EQ(b.code, 0) << b.log.substr(0, 2000);
   for (const char* s : kSections) EXPECT_THAT(b.dom, HasSubstr(std::string("<section id=\"") + s + "\"")) << s;
-  // Figures: one per radar, map, singular values, five directions, correlation, stability.
+  // Figures: one per radar, the map, the singular values, one per null or
+  // weak direction, the correlation, the stability windows.
+  const auto r = nlohmann::json::parse(ReadBytes(report));
+  const long directions = static_cast<long>(r["observability"]["null_space"].size() +
+                                            r["observability"]["weak"].size());
+  EXPECT_GE(directions, 2);  // azimuth and yaw of each radar
   const std::regex img(R"(<img alt="[^"]*" src="data:image/png;base64,)");
   const auto images = std::distance(std::sregex_iterator(b.dom.begin(), b.dom.end(), img), std::sregex_iterator());
-  EXPECT_EQ(images, 2 + 1 + 1 + 5 + 1 + 1);
+  EXPECT_EQ(images, 2 + 1 + 1 + directions + 1 + 1);
   EXPECT_THAT(b.log, HasSubstr("FileURLLoader::Start: file://" + std::filesystem::absolute(page).string()));
   const std::vector<std::string> misdeeds = PageMisdeeds(b);
   EXPECT_TRUE(misdeeds.empty()) << misdeeds.front();
