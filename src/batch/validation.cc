@@ -14,6 +14,7 @@
 #include "geodesy/geodesy.h"
 #include "io/atomic_file.h"
 #include "io/input_error.h"
+#include "io/plot_where.h"
 
 namespace radreg {
 namespace {
@@ -52,11 +53,11 @@ class Findings {
     if (count_ == 1 || line < first_.line) first_ = {line, std::move(field), std::move(what)};
   }
   // Throws the earliest finding, if any, with the count of the others.
-  void ThrowIfAny(const std::string& file, const std::string& others) const {
+  void ThrowIfAny(const PlotLog& log, const std::string& file, const std::string& others) const {
     if (count_ == 0) return;
     std::string what = first_.what;
     if (count_ > 1) what += " (and " + std::to_string(count_ - 1) + " more " + others + ")";
-    throw InputError(InputErrorMessage(file, first_.line, first_.field, what));
+    throw InputError(PlotWhere(log, file, first_.line, first_.field, what));
   }
 
  private:
@@ -64,10 +65,7 @@ class Findings {
   Finding first_;
 };
 
-std::string Lines(long a, long b) {
-  const long lo = std::min(a, b), hi = std::max(a, b);
-  return "lines " + std::to_string(lo) + " and " + std::to_string(hi);
-}
+std::string Lines(const PlotLog& log, long a, long b) { return PlotLines(log, a, b); }
 
 }  // namespace
 
@@ -89,10 +87,10 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
         << "plot target index out of range";
     // The readers never let these through; a log built in memory might,
     // and a NaN would break the sorts below.
-    if (!std::isfinite(p.time_s)) throw InputError(InputErrorMessage(plots_file, p.line, "time_s", "not finite"));
+    if (!std::isfinite(p.time_s)) throw InputError(PlotWhere(log, plots_file, p.line, "time_s", "not finite"));
     if (!std::isfinite(p.radar_position.lat_deg) || !std::isfinite(p.radar_position.lon_deg) ||
         !std::isfinite(p.radar_position.height_m)) {
-      throw InputError(InputErrorMessage(plots_file, p.line, kPositionFields, "not finite"));
+      throw InputError(PlotWhere(log, plots_file, p.line, kPositionFields, "not finite"));
     }
     if (count[p.radar]++ == 0 || p.line < first_line[p.radar]) first_line[p.radar] = p.line;
     target_seen[p.target] = true;
@@ -109,7 +107,7 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
     if (unknown >= 0) {
       std::vector<std::string> known;
       for (const RadarSensor& s : sensors.radars) known.push_back(s.id);
-      throw InputError(InputErrorMessage(plots_file, first_line[unknown], "radar",
+      throw InputError(PlotWhere(log, plots_file, first_line[unknown], "radar",
                                          "radar \"" + log.radar_ids[unknown] + "\" is not in the sensors file " +
                                              sensors_file + " (its radars: " + Join(known) + ")"));
     }
@@ -169,10 +167,10 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
       if (a.radar != b.radar || a.target != b.target || b.time_s - a.time_s > kSimultaneousWindowS) continue;
       duplicates.Add(std::max(a.line, b.line), "time_s",
                      "radar " + log.radar_ids[a.radar] + " has two plots of target " + log.target_ids[a.target] +
-                         " at the same time (" + Lines(a.line, b.line) + ", time_s " + FormatDouble(a.time_s) +
+                         " at the same time (" + Lines(log, a.line, b.line) + ", time_s " + FormatDouble(a.time_s) +
                          " and " + FormatDouble(b.time_s) + "; plots within 1 ms are simultaneous)");
     }
-    duplicates.ThrowIfAny(plots_file, "such pairs");
+    duplicates.ThrowIfAny(log, plots_file, "such pairs");
   }
 
   // 5. Platform motion: consecutive plots of one radar, by time.
@@ -192,7 +190,7 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
       const double dt = b.time_s - a.time_s;
       const double distance = (ecef[order[k]] - ecef[order[k - 1]]).norm();
       const std::string radar = log.radar_ids[a.radar];
-      const std::string where = " (" + Lines(a.line, b.line) + ", time_s " + FormatDouble(a.time_s) + " and " +
+      const std::string where = " (" + Lines(log, a.line, b.line) + ", time_s " + FormatDouble(a.time_s) + " and " +
                                 FormatDouble(b.time_s) + ")";
       if (dt <= kSimultaneousWindowS) {
         if (distance > kSameInstantPositionToleranceM) {
@@ -212,7 +210,7 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
                       Rounded(kMaxPlatformSpeedMps) + " m/s): a corrupted position or time_s");
       }
     }
-    jumps.ThrowIfAny(plots_file, "impossible platform moves");
+    jumps.ThrowIfAny(log, plots_file, "impossible platform moves");
   }
 
   // 6. Simultaneous groups, formed as batch/plot_geometry forms them.

@@ -31,14 +31,14 @@
 #include "io/atomic_file.h"
 #include "io/csv_util.h"
 #include "io/input_error.h"
+#include "io/plot_row.h"
 #include "model/angles.h"
 
 namespace radreg {
 namespace {
 
-constexpr const char* kRequiredColumns[] = {"time_s",        "radar",   "target",  "range_m", "azimuth_deg",
-                                            "elevation_deg", "lat_deg", "lon_deg", "height_m"};
-constexpr std::array<const char*, 3> kAttitudeColumns = {"heading_deg", "pitch_deg", "roll_deg"};
+constexpr const auto& kRequiredColumns = kPlotRequiredColumns;
+constexpr const auto& kAttitudeColumns = kPlotAttitudeColumns;
 
 // Index of `id` in `ids`, appending it on first appearance.
 int IndexOf(const std::string& id, std::vector<std::string>* ids,
@@ -49,11 +49,6 @@ int IndexOf(const std::string& id, std::vector<std::string>* ids,
   ids->push_back(id);
   (*index)[id] = i;
   return i;
-}
-
-std::string RangeBelowMinimum(const std::string& value) {
-  return "range below " + FormatDouble(kMinPlotRangeM) + " m " + value +
-         " (a radar cannot measure a target inside its own antenna)";
 }
 
 // The azimuth to write, in degrees within [0, 360).
@@ -67,12 +62,6 @@ double AzimuthDegreesForFile(double azimuth_rad) {
 }  // namespace
 
 namespace {
-
-// The columns of a plot log's header (-1: absent).
-struct PlotColumns {
-  int time, radar, target, range, azimuth, elevation, lat, lon, height;
-  std::array<int, 3> attitude;
-};
 
 // A part's ids: those known when its block began (the file's tables,
 // read-only while the parts run) keep their index; an id new to the file
@@ -114,51 +103,16 @@ class IdTable {
   int last_index_ = -1;
 };
 
-// One plot from a row, every check in the order of the columns' use:
-// when a row has several errors, the first of this order is reported.
-// Radar and target are indices into the tables.
+// One plot from a row, every check in the order of the columns' use
+// (io/plot_row.h): when a row has several errors, the first of this order
+// is reported. Radar and target are indices into the tables.
 void ParsePlot(const CsvRow& row, const PlotColumns& c, IdTable* radars, IdTable* targets, Plot* plot) {
   Plot& p = *plot;
   p.line = row.line();
   p.time_s = row.Number(c.time);
   p.radar = radars->IndexOf(row.Identifier(c.radar));
   p.target = targets->IndexOf(row.TargetId(c.target));
-
-  const double range_m = row.Number(c.range);
-  if (range_m < 0.0) row.Fail(c.range, "negative range " + Quoted(row.Field(c.range)));
-  if (!(range_m >= kMinPlotRangeM)) row.Fail(c.range, RangeBelowMinimum(Quoted(row.Field(c.range))));
-  const double azimuth_deg = row.Number(c.azimuth);  // any finite value, wrapped below
-  const double elevation_deg = row.Number(c.elevation);
-  if (std::abs(elevation_deg) > 90.0) {
-    row.Fail(c.elevation, "elevation outside [-90, 90] degrees " + Quoted(row.Field(c.elevation)));
-  }
-  p.measured = {range_m, WrapTwoPi(DegToRad(azimuth_deg)), DegToRad(elevation_deg)};
-
-  p.radar_position.lat_deg = row.Number(c.lat);
-  if (std::abs(p.radar_position.lat_deg) > 90.0) {
-    row.Fail(c.lat, "latitude outside [-90, 90] degrees " + Quoted(row.Field(c.lat)));
-  }
-  p.radar_position.lon_deg = row.Number(c.lon);
-  p.radar_position.height_m = row.Number(c.height);
-
-  // Heading/pitch/roll: all three non-empty (unstabilised) or all empty
-  // or absent (stabilised). A missing column counts as an empty field.
-  int given = 0;
-  for (const int a : c.attitude) given += row.Field(a).empty() ? 0 : 1;
-  if (given == 3) {
-    p.attitude.stabilized = false;
-    p.attitude.heading = DegToRad(row.Number(c.attitude[0]));
-    p.attitude.pitch = DegToRad(row.Number(c.attitude[1]));
-    p.attitude.roll = DegToRad(row.Number(c.attitude[2]));
-  } else if (given != 0) {
-    for (size_t k = 0; k < kAttitudeColumns.size(); ++k) {
-      if (!row.Field(c.attitude[k]).empty()) continue;
-      row.Fail(kAttitudeColumns[k],
-               std::string(c.attitude[k] < 0 ? "column missing" : "empty") +
-                   " while other attitude fields are given (an unstabilised plot needs all of "
-                   "heading_deg, pitch_deg, roll_deg; a stabilised one none)");
-    }
-  }
+  ParsePlotMeasurement(row, c, &p);
 }
 
 // One thread's share of a block of the file.
