@@ -24,7 +24,7 @@
 #include "report/report.h"
 #include "report/stability.h"
 
-DEFINE_string(formulation, "auto",
+DEFINE_string(formulation, radreg::CalibrateSettings{}.formulation.c_str(),
               "auto (chosen from the data: trajectory when a --reference is given, when a clock "
               "offset is free, or when fewer than half of the plots are in simultaneous (1 ms) "
               "multi-radar groups; ml otherwise; the report says which and why), "
@@ -32,13 +32,13 @@ DEFINE_string(formulation, "auto",
               "pairwise (the paper's registration equation between simultaneous plots) or "
               "trajectory (ML with each target's trajectory in time: radars that do not scan "
               "together, clock offsets time_offset_s, reference targets; SPEC §6).");
-DEFINE_string(pairwise_geometry, "fused",
+DEFINE_string(pairwise_geometry, radreg::CalibrateSettings{}.pairwise_geometry.c_str(),
               "pairwise: where each pair's weights and Jacobian are evaluated. fused (default, "
               "consistent): at the noise-free measurement of the pair's minimum-variance fused target "
               "under the current biases, re-evaluated to the fixed point. measured: the paper's "
               "variant, at the measured plots with the weights fixed at the start biases; biased "
               "toward the start and overconfident in pitch and roll (docs/pairwise.md).");
-DEFINE_double(trajectory_interval_s, 0.0,
+DEFINE_double(trajectory_interval_s, radreg::CalibrateSettings{}.trajectory_interval_s,
               "trajectory: T, the interval on which each target's white acceleration is held "
               "constant (s). 0: the smallest radar scan interval of the log (per radar the median "
               "spacing of its stamps). A simulated problem's scan_interval_s makes the model exact. "
@@ -59,7 +59,7 @@ DEFINE_bool(estimate_common_clock_offset, false,
 DEFINE_string(truth, "", "calibrate: truth.json of a simulated run, to print truth and error in σ.");
 DEFINE_string(at, "", "observe: evaluate at the biases of this truth.json instead of the prior mean.");
 DEFINE_string(rectified, "", "calibrate: write the plots rectified by the estimates to this CSV.");
-DEFINE_double(window_s, 0.0,
+DEFINE_double(window_s, radreg::CalibrateSettings{}.window_s,
               "calibrate: also re-estimate the biases on consecutive windows [t0 + kW, t0 + (k+1)W) of the "
               "plots' time_s (each solved like the whole log: same prior, same formulation) and test per "
               "quantity \"constant over the sortie\" (χ² of the window estimates, p-value; SPEC §5.4 "
@@ -72,15 +72,15 @@ DEFINE_string(limits, "",
 DEFINE_bool(allow_radars_without_plots, false,
             "Accept a sensors file naming radars that have no plots in the log (their biases are not "
             "estimated and the report lists them) instead of refusing it.");
-DEFINE_int32(max_iterations, 500, "Maximum Levenberg-Marquardt iterations.");
-DEFINE_string(loss, "none",
+DEFINE_int32(max_iterations, radreg::CalibrateSettings{}.max_iterations, "Maximum Levenberg-Marquardt iterations.");
+DEFINE_string(loss, radreg::CalibrateSettings{}.loss.c_str(),
               "Robust loss on the data residuals: none, huber or cauchy (Ceres' losses); ml and "
               "pairwise only (with auto, an error where the data call for the trajectory formulation).");
-DEFINE_double(loss_scale, 3.0,
+DEFINE_double(loss_scale, radreg::CalibrateSettings{}.loss_scale,
               "Scale of the robust loss in whitened units: a plot (ML) or pair (pairwise) whose "
               "whitened residual norm exceeds it is down-weighted; the report lists the (target, instant) "
               "groups whose weight fell below 0.5 (Cauchy: norm beyond the scale, Huber: beyond twice it).");
-DEFINE_double(abcm_max_elevation_deg, radreg::kDefaultAbcmMaxElevationDeg,
+DEFINE_double(abcm_max_elevation_deg, radreg::CalibrateSettings{}.abcm_max_elevation_deg,
               "ABCM only: plots above this elevation are excluded (the ABCM fails near the zenith) "
               "and counted in the report.");
 
@@ -147,6 +147,10 @@ void CalibrateOptions::Check() const {
                     {"--reference", reference_path},
                     {"--limits", limits_path}},
                    {{"--report", report_path}, {"--rectified", rectified_path}});
+  CheckValues();
+}
+
+void CalibrateOptions::CheckValues() const {
   if (!(window_s >= 0.0) || !std::isfinite(window_s))
     throw UsageError("--window_s must be a finite number of seconds >= 0 (0: no stability windows)");
   if (observe && (window_s != 0.0 || !limits_path.empty()))
@@ -193,32 +197,33 @@ void CalibrateOptions::CheckFormulation(const FormulationChoice& choice) const {
         chosen);
 }
 
-int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
-  given.Check();
-  const PlotLog log = ReadPlotLog(given.plots_path);
-  const Sensors sensors = ReadSensors(given.sensors_path);
+CalibrationRun RunCalibration(const CalibrateOptions& given, const PlotLog& log, const Sensors& sensors) {
+  given.CheckValues();
   ValidationOptions checks;
   checks.allow_radars_without_plots = given.allow_radars_without_plots;
   checks.require_simultaneous = !given.auto_formulation && given.batch.formulation != Formulation::kTrajectory;
   ValidationReport validation = ValidatePlotLog(log, sensors, checks);
   // The formulation: given, or chosen from the data's counts.
-  CalibrateOptions options = given;
-  const FormulationChoice choice = given.auto_formulation
-                                       ? ChooseFormulation(validation, sensors, !given.reference_path.empty())
-                                       : ExplicitFormulation(given.batch.formulation);
+  CalibrationRun run;
+  CalibrateOptions& options = run.options;
+  options = given;
+  FormulationChoice& choice = run.choice;
+  choice = given.auto_formulation ? ChooseFormulation(validation, sensors, !given.reference_path.empty())
+                                  : ExplicitFormulation(given.batch.formulation);
   if (given.auto_formulation) {
     given.CheckFormulation(choice);
     options.batch.formulation = choice.formulation;
     if (choice.formulation != Formulation::kTrajectory) RequireSimultaneous(log.source, &validation);
   }
   LOG(INFO) << FormulationName(choice.formulation) << " formulation, " << choice.reason;
-  ReportContext context;
+  ReportContext& context = run.context;
   context.plots_path = options.plots_path;
   context.sensors_path = options.sensors_path;
   context.data_checks = std::move(validation);
   context.formulation_reason = choice.reason;
   if (!options.truth_path.empty()) context.truth = ReadTruth(options.truth_path);
-  const CalibrationData data = PrepareCalibrationData(log, sensors);
+  run.data = PrepareCalibrationData(log, sensors);
+  const CalibrationData& data = run.data;
   if (context.truth && !options.observe) RequireTruthFor(*context.truth, data.radar_ids);
   if (!options.limits_path.empty()) {
     context.limits = ReadLimits(options.limits_path);
@@ -263,7 +268,8 @@ int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
       start_time_offsets.push_back(context.truth->TimeOffset(t));
     }
   }
-  CalibrationResult result = RunBatch(data, sensors, *batch, !options.observe, start, start_time_offsets);
+  CalibrationResult& result = run.result;
+  result = RunBatch(data, sensors, *batch, !options.observe, start, start_time_offsets);
   if (!without_plots_warning.empty()) result.warnings.push_back(without_plots_warning);
   if (options.window_s > 0.0 && !options.observe) {
     // Each window solved like the whole log: same sensors (prior), same
@@ -294,7 +300,21 @@ int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
       result.warnings.push_back(w);
     }
   }
-  const nlohmann::json report = ReportToJson(result, context);
+  run.report = ReportToJson(result, context);
+  return run;
+}
+
+int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
+  given.Check();
+  const PlotLog log = ReadPlotLog(given.plots_path);
+  const Sensors sensors = ReadSensors(given.sensors_path);
+  const CalibrationRun run = RunCalibration(given, log, sensors);
+  const CalibrateOptions& options = run.options;
+  const FormulationChoice& choice = run.choice;
+  const ReportContext& context = run.context;
+  const CalibrationData& data = run.data;
+  const CalibrationResult& result = run.result;
+  const nlohmann::json& report = run.report;
   if (options.report_path == "-") {
     std::cout << report.dump(2) << "\n";
   } else if (!options.report_path.empty()) {
@@ -335,56 +355,80 @@ int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
   return 0;
 }
 
-namespace {
-
-CalibrateOptions FromFlags(bool observe) {
+CalibrateOptions CalibrateOptionsFrom(const CalibrateSettings& s, bool observe) {
   CalibrateOptions o;
   o.observe = observe;
-  o.plots_path = FLAGS_plots;
-  o.sensors_path = FLAGS_sensors;
-  o.report_path = FLAGS_report;
-  o.truth_path = observe ? FLAGS_at : FLAGS_truth;
-  o.rectified_path = FLAGS_rectified;
-  o.reference_path = FLAGS_reference;
-  o.limits_path = FLAGS_limits;
-  o.window_s = FLAGS_window_s;
+  o.plots_path = s.plots;
+  o.sensors_path = s.sensors;
+  o.report_path = s.report;
+  o.truth_path = s.truth;
+  o.rectified_path = s.rectified;
+  o.reference_path = s.reference;
+  o.limits_path = s.limits;
+  o.window_s = s.window_s;
   try {
-    o.batch.model = ParseAbcmLinearization(ParseModel(FLAGS_model), FLAGS_abcm_linearization);
-    o.auto_formulation = FLAGS_formulation == "auto";
+    o.batch.model = ParseAbcmLinearization(ParseModel(s.model), s.abcm_linearization);
+    o.auto_formulation = s.formulation == "auto";
     try {
-      if (!o.auto_formulation) o.batch.formulation = ParseFormulation(FLAGS_formulation);
+      if (!o.auto_formulation) o.batch.formulation = ParseFormulation(s.formulation);
     } catch (const InputError& e) {
       throw UsageError(std::string(e.what()) + ", or auto (chosen from the data, the default)");
     }
-    o.batch.loss = ParseLoss(FLAGS_loss);
-    o.batch.pairwise_geometry = ParsePairwiseGeometry(FLAGS_pairwise_geometry);
+    o.batch.loss = ParseLoss(s.loss);
+    o.batch.pairwise_geometry = ParsePairwiseGeometry(s.pairwise_geometry);
   } catch (const InputError& e) {
     throw UsageError(e.what());
   }
-  o.allow_radars_without_plots = FLAGS_allow_radars_without_plots;
-  o.batch.max_iterations = FLAGS_max_iterations;
-  o.batch.threads = FLAGS_threads;
-  o.batch.loss_scale = FLAGS_loss_scale;
-  o.batch.abcm_max_elevation_deg = FLAGS_abcm_max_elevation_deg;
-  o.batch.trajectory.interval_s = FLAGS_trajectory_interval_s;
-  o.batch.trajectory.estimate_common_offset = FLAGS_estimate_common_clock_offset;
-  if (!FLAGS_fusion_center.empty()) {
+  o.allow_radars_without_plots = s.allow_radars_without_plots;
+  o.batch.max_iterations = s.max_iterations;
+  o.batch.threads = s.threads;
+  o.batch.loss_scale = s.loss_scale;
+  o.batch.abcm_max_elevation_deg = s.abcm_max_elevation_deg;
+  o.batch.trajectory.interval_s = s.trajectory_interval_s;
+  o.batch.trajectory.estimate_common_offset = s.estimate_common_clock_offset;
+  if (!s.fusion_center.empty()) {
     Geodetic g;
     char extra = 0;
-    if (std::sscanf(FLAGS_fusion_center.c_str(), "%lf,%lf,%lf%c", &g.lat_deg, &g.lon_deg, &g.height_m,
-                    &extra) != 3 ||
+    if (std::sscanf(s.fusion_center.c_str(), "%lf,%lf,%lf%c", &g.lat_deg, &g.lon_deg, &g.height_m, &extra) != 3 ||
         !std::isfinite(g.lat_deg) || !std::isfinite(g.lon_deg) || !std::isfinite(g.height_m) ||
         std::abs(g.lat_deg) > 90.0 || std::abs(g.lon_deg) > 360.0 || std::abs(g.height_m) > 1e7)
       throw UsageError("--fusion_center: expected lat_deg,lon_deg,height_m (|lat| <= 90, |lon| <= 360, "
-                       "|height| <= 1e7 m), got \"" + FLAGS_fusion_center + "\"");
+                       "|height| <= 1e7 m), got \"" + s.fusion_center + "\"");
     o.batch.trajectory.frame_origin = g;
   }
-  o.trajectory_flags =
-      FLAGS_trajectory_interval_s != 0.0 || !FLAGS_fusion_center.empty() || FLAGS_estimate_common_clock_offset;
+  o.trajectory_flags = s.trajectory_interval_s != 0.0 || !s.fusion_center.empty() || s.estimate_common_clock_offset;
   if (o.batch.pairwise_geometry != PairwiseGeometry::kFused &&
       (o.auto_formulation || o.batch.formulation != Formulation::kPairwise))
     throw UsageError("--pairwise_geometry needs --formulation pairwise");
   return o;
+}
+
+namespace {
+
+CalibrateOptions FromFlags(bool observe) {
+  CalibrateSettings s;
+  s.plots = FLAGS_plots;
+  s.sensors = FLAGS_sensors;
+  s.report = FLAGS_report;
+  s.truth = observe ? FLAGS_at : FLAGS_truth;
+  s.rectified = FLAGS_rectified;
+  s.reference = FLAGS_reference;
+  s.limits = FLAGS_limits;
+  s.window_s = FLAGS_window_s;
+  s.model = FLAGS_model;
+  s.abcm_linearization = FLAGS_abcm_linearization;
+  s.formulation = FLAGS_formulation;
+  s.loss = FLAGS_loss;
+  s.pairwise_geometry = FLAGS_pairwise_geometry;
+  s.allow_radars_without_plots = FLAGS_allow_radars_without_plots;
+  s.max_iterations = FLAGS_max_iterations;
+  s.threads = FLAGS_threads;
+  s.loss_scale = FLAGS_loss_scale;
+  s.abcm_max_elevation_deg = FLAGS_abcm_max_elevation_deg;
+  s.trajectory_interval_s = FLAGS_trajectory_interval_s;
+  s.estimate_common_clock_offset = FLAGS_estimate_common_clock_offset;
+  s.fusion_center = FLAGS_fusion_center;
+  return CalibrateOptionsFrom(s, observe);
 }
 
 }  // namespace

@@ -24,7 +24,11 @@
 #include "batch/batch_problem.h"
 #include "batch/calibrate.h"
 #include "batch/formulation_choice.h"
+#include "batch/validation.h"
+#include "data/plot.h"
 #include "data/reference.h"
+#include "data/sensors.h"
+#include "report/report.h"
 
 namespace radreg {
 
@@ -49,11 +53,58 @@ struct CalibrateOptions {
   // in the report with its biases not estimated (true).
   bool allow_radars_without_plots = false;
 
-  void Check() const;  // UsageError for missing required flags
+  void Check() const;  // UsageError for missing required flags, an output replacing an input, CheckValues
+  void CheckValues() const;  // UsageError for values out of range (all but the paths)
   // UsageError for flags the formulation (given or chosen) does not take:
   // --loss with the trajectory formulation, the trajectory flags without it.
   void CheckFormulation(const FormulationChoice& choice) const;
 };
+
+// The settings of `radreg calibrate` and `radreg observe` as text and
+// numbers, the way the flags give them: the flags' defaults are these, and
+// the Python module (python/) fills them from its keyword arguments, so
+// that both parse them with CalibrateOptionsFrom into the same options and
+// the same UsageErrors.
+struct CalibrateSettings {
+  std::string plots, sensors, report, truth, rectified, reference, limits;  // truth: --truth, or observe's --at
+  std::string model = "rotation";
+  std::string abcm_linearization = "estimate";
+  std::string formulation = "auto";
+  std::string pairwise_geometry = "fused";
+  std::string loss = "none";
+  std::string fusion_center;  // "lat,lon,h" or empty
+  double window_s = 0.0;
+  double trajectory_interval_s = 0.0;
+  double loss_scale = 3.0;
+  double abcm_max_elevation_deg = kDefaultAbcmMaxElevationDeg;
+  bool estimate_common_clock_offset = false;
+  bool allow_radars_without_plots = false;
+  int max_iterations = 500;
+  int threads = 2;
+};
+
+// UsageError for a setting that does not parse (model, formulation, loss,
+// --fusion_center, --pairwise_geometry without pairwise).
+CalibrateOptions CalibrateOptionsFrom(const CalibrateSettings& settings, bool observe);
+
+// What a calibration (or observe) run computed: everything the command
+// writes and prints is made from it.
+struct CalibrationRun {
+  CalibrateOptions options;  // as given, with batch.formulation the one used
+  FormulationChoice choice;
+  ReportContext context;
+  CalibrationData data;
+  CalibrationResult result;
+  nlohmann::json report;  // SPEC §5.4, as --report writes it
+};
+
+// The calibration of plots and sensors already in memory (read by
+// ReadPlotLog/ReadSensors, or built from columns: io/plot_columns.h):
+// validation (batch/validation.h), the formulation's choice, the truth,
+// limits and reference read from options' paths, the solve, the stability
+// windows, the report. options.plots_path and sensors_path name the inputs
+// in messages and in the report. InputError / UsageError as the command's.
+CalibrationRun RunCalibration(const CalibrateOptions& options, const PlotLog& log, const Sensors& sensors);
 
 // Runs the command; prints the human-readable output to `out`. Returns the
 // process exit code (0, or 1 when the solver did not converge).

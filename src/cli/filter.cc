@@ -46,13 +46,29 @@ const char* ModelDescription(ModelKind m) {
 
 }  // namespace
 
+FilterResult FilterPlots(const PlotLog& log, const Sensors& sensors, const FilterOptions& options) {
+  ValidatePlotLog(log, sensors);  // throws InputError for what no filter can use
+  const CalibrationData data = PrepareCalibrationData(log, sensors);
+  return RunFilter(data, sensors, options);
+}
+
+FilterOptions FilterOptionsFrom(const std::string& method_name, const std::string& geometry_name) {
+  FilterOptions o;
+  RequireFlag("method", method_name);
+  const auto method = FilterMethodFromName(method_name);
+  if (!method) throw UsageError("--method must be one of " + FilterMethodNames() + ", got '" + method_name + "'");
+  o.method = *method;
+  const auto geometry = GeometryFromName(geometry_name);
+  if (!geometry) throw UsageError("--geometry must be fused or measured, got '" + geometry_name + "'");
+  o.geometry = *geometry;
+  return o;
+}
+
 int FilterImpl(const FilterCommandOptions& options, std::ostream& out) {
   options.Check();
   const PlotLog log = ReadPlotLog(options.plots_path);
   const Sensors sensors = ReadSensors(options.sensors_path);
-  ValidatePlotLog(log, sensors);  // throws InputError for what no filter can use
-  const CalibrationData data = PrepareCalibrationData(log, sensors);
-  const FilterResult result = RunFilter(data, sensors, options.filter);
+  const FilterResult result = FilterPlots(log, sensors, options.filter);
   const FilterMethodTraits traits = TraitsOf(options.filter.method);
 
   std::ostream& human = options.history_path == "-" ? std::cerr : out;
@@ -92,13 +108,7 @@ int RunFilter(int argc, char** argv) {
   o.plots_path = FLAGS_plots;
   o.sensors_path = FLAGS_sensors;
   o.history_path = FLAGS_history;
-  RequireFlag("method", FLAGS_method);
-  const auto method = FilterMethodFromName(FLAGS_method);
-  if (!method) throw UsageError("--method must be one of " + FilterMethodNames() + ", got '" + FLAGS_method + "'");
-  o.filter.method = *method;
-  const auto geometry = GeometryFromName(FLAGS_geometry);
-  if (!geometry) throw UsageError("--geometry must be fused or measured, got '" + FLAGS_geometry + "'");
-  o.filter.geometry = *geometry;
+  o.filter = FilterOptionsFrom(FLAGS_method, FLAGS_geometry);
   return FilterImpl(o, std::cout);
 }
 

@@ -39,6 +39,13 @@ struct FilterCommandOptions {
 // Returns the exit code (0); throws InputError / FilterDivergence.
 int FilterImpl(const FilterCommandOptions& options, std::ostream& out);
 
+// --method and --geometry parsed (UsageError naming the flag).
+FilterOptions FilterOptionsFrom(const std::string& method, const std::string& geometry);
+
+// The filter on plots and sensors in memory: validation (the checks every
+// filter needs), then the run. What FilterImpl writes is made from it.
+FilterResult FilterPlots(const PlotLog& log, const Sensors& sensors, const FilterOptions& options);
+
 struct CompareOptions {
   std::string report_path;
   std::string history_path;

@@ -424,29 +424,45 @@ std::string FormatObservabilitySummary(const CalibrationResult& r) {
   return o.str();
 }
 
+std::vector<RectifiedPlot> RectifiedPlots(const PlotLog& log, const CalibrationData& data,
+                                          const CalibrationResult& r) {
+  std::vector<RectifiedPlot> out;
+  out.reserve(data.plots.size());
+  for (const PlotGeometry& g : data.plots) {
+    const double* b = r.biases[g.radar].data();
+    const Eigen::Vector3d x_enu = r.options.model == ModelKind::kRotation
+                                      ? RotationModel::EnuFromPlot<double>(g, b)
+                                      : r.options.model == ModelKind::kAbcmAboutZero
+                                            ? AbcmAboutZeroModel::EnuFromPlot<double>(g, b)
+                                            : AbcmModel::EnuFromPlot<double>(g, b);
+    const Polar<double> q = PolarFromCartesian(x_enu);
+    RectifiedPlot rp;
+    rp.plot = static_cast<size_t>(g.plot);
+    rp.radar = g.radar;
+    rp.range_m = q.range;
+    rp.azimuth_deg = RadToDeg(WrapTwoPi(q.azimuth));
+    rp.elevation_deg = RadToDeg(q.elevation);
+    rp.ecef = g.radar_ecef + g.ecef_from_enu * x_enu;
+    out.push_back(rp);
+  }
+  return out;
+}
+
 void WriteRectifiedPlots(const std::string& path, const PlotLog& log, const CalibrationData& data,
                          const CalibrationResult& r) {
+  const std::vector<RectifiedPlot> rows = RectifiedPlots(log, data, r);
   WriteFileAtomically(path, [&](std::ostream& os) {
     os << "# plots of " << log.source << " rectified by the " << ModelName(r.options.model)
        << " model's estimates: range/azimuth/elevation in the radar's local ENU frame\n";
     os << "time_s,radar,target,range_m,azimuth_deg,elevation_deg,lat_deg,lon_deg,height_m,"
           "x_ecef_m,y_ecef_m,z_ecef_m\n";
-    for (const PlotGeometry& g : data.plots) {
-      const Plot& p = log.plots[g.plot];
-      const double* b = r.biases[g.radar].data();
-      const Eigen::Vector3d x_enu = r.options.model == ModelKind::kRotation
-                                        ? RotationModel::EnuFromPlot<double>(g, b)
-                                        : r.options.model == ModelKind::kAbcmAboutZero
-                                              ? AbcmAboutZeroModel::EnuFromPlot<double>(g, b)
-                                              : AbcmModel::EnuFromPlot<double>(g, b);
-      const Polar<double> q = PolarFromCartesian(x_enu);
-      const Eigen::Vector3d x = g.radar_ecef + g.ecef_from_enu * x_enu;
-      os << FormatDouble(p.time_s) << "," << data.radar_ids[g.radar] << "," << log.target_ids[p.target]
-         << "," << FormatDouble(q.range) << "," << FormatDouble(RadToDeg(WrapTwoPi(q.azimuth))) << ","
-         << FormatDouble(RadToDeg(q.elevation)) << "," << FormatDouble(p.radar_position.lat_deg) << ","
-         << FormatDouble(p.radar_position.lon_deg) << "," << FormatDouble(p.radar_position.height_m)
-         << "," << FormatDouble(x.x()) << "," << FormatDouble(x.y()) << "," << FormatDouble(x.z())
-         << "\n";
+    for (const RectifiedPlot& q : rows) {
+      const Plot& p = log.plots[q.plot];
+      os << FormatDouble(p.time_s) << "," << data.radar_ids[q.radar] << "," << log.target_ids[p.target] << ","
+         << FormatDouble(q.range_m) << "," << FormatDouble(q.azimuth_deg) << "," << FormatDouble(q.elevation_deg)
+         << "," << FormatDouble(p.radar_position.lat_deg) << "," << FormatDouble(p.radar_position.lon_deg) << ","
+         << FormatDouble(p.radar_position.height_m) << "," << FormatDouble(q.ecef.x()) << ","
+         << FormatDouble(q.ecef.y()) << "," << FormatDouble(q.ecef.z()) << "\n";
     }
   });
 }

@@ -47,6 +47,16 @@ std::string FormatObservabilitySummary(const CalibrationResult& result);
 // the target in the radar's true local ENU frame (so rectified rows are
 // stabilised: no heading/pitch/roll), plus the implied ECEF position in
 // x_ecef_m,y_ecef_m,z_ecef_m. Same columns as SPEC §5.1 otherwise.
+struct RectifiedPlot {
+  size_t plot = 0;  // index into the log's plots
+  int radar = -1;   // index into CalibrationData::radar_ids
+  double range_m = 0, azimuth_deg = 0, elevation_deg = 0;  // in the radar's true local ENU frame
+  Eigen::Vector3d ecef = Eigen::Vector3d::Zero();           // the implied target position
+};
+// One per plot the calibration used (CalibrationData::plots order).
+std::vector<RectifiedPlot> RectifiedPlots(const PlotLog& log, const CalibrationData& data,
+                                          const CalibrationResult& result);
+
 void WriteRectifiedPlots(const std::string& path, const PlotLog& log, const CalibrationData& data,
                          const CalibrationResult& result);
 
