@@ -43,6 +43,33 @@ target_compile_definitions(radreg_lib PUBLIC
 
 add_executable(radreg tools/radreg.cc)
 target_link_libraries(radreg PRIVATE radreg_lib)
+install(TARGETS radreg RUNTIME DESTINATION bin)
+
+# The Python module (python/; README "From Python"): pybind11 against
+# Debian's /usr/bin/python3 (not a pyenv/venv python3 on PATH).
+option(RADREG_BUILD_PYTHON "Build the Python module radreg (pybind11, python/)" ON)
+if(RADREG_BUILD_PYTHON)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  set_target_properties(radreg_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into a shared module
+  pybind11_add_module(radreg_python python/radreg_module.cc)
+  target_link_libraries(radreg_python PRIVATE radreg_lib)
+  # radreg/_core.so beside the package's .py files in the build tree: the
+  # tests put ${CMAKE_BINARY_DIR}/python on PYTHONPATH.
+  set(RADREG_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python/radreg)
+  set_target_properties(radreg_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${RADREG_PYTHON_BUILD_DIR})
+  file(GLOB RADREG_PYTHON_FILES CONFIGURE_DEPENDS python/radreg/*.py)
+  foreach(py ${RADREG_PYTHON_FILES})
+    configure_file(${py} ${RADREG_PYTHON_BUILD_DIR}/ COPYONLY)
+  endforeach()
+  set(RADREG_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+      CACHE STRING "Where cmake --install puts the radreg package, under CMAKE_INSTALL_PREFIX (Debian: /usr/local/lib/python3.11/dist-packages is on /usr/bin/python3's path)")
+  install(TARGETS radreg_python LIBRARY DESTINATION ${RADREG_PYTHON_INSTALL_DIR}/radreg)
+  install(FILES ${RADREG_PYTHON_FILES} DESTINATION ${RADREG_PYTHON_INSTALL_DIR}/radreg)
+endif()
 
 if(RADREG_BUILD_TESTS)
   enable_testing()
@@ -60,6 +87,14 @@ if(RADREG_BUILD_TESTS)
     gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60
                          PROPERTIES ENVIRONMENT "GLOG_minloglevel=2")
   endforeach()
+  if(RADREG_BUILD_PYTHON)
+    # pytest of the Python module (python/tests), with /usr/bin/python3.
+    add_test(NAME python_module
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/tests)
+    set_tests_properties(python_module PROPERTIES ENVIRONMENT
+      "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RADREG_BINARY=$<TARGET_FILE:radreg>;RADREG_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR};GLOG_minloglevel=2;MPLBACKEND=Agg"
+      TIMEOUT 900)
+  endif()
 endif()
 
 if(RADREG_BUILD_BENCHMARKS)

@@ -15,7 +15,7 @@ shift || true
 bash tools/install_deps.sh fuzz
 build=${FUZZ_BUILD_DIR:-build-fuzz}
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
-  -DRADREG_BUILD_FUZZERS=ON -DRADREG_BUILD_TESTS=OFF >/dev/null
+  -DRADREG_BUILD_FUZZERS=ON -DRADREG_BUILD_TESTS=OFF -DRADREG_BUILD_PYTHON=OFF >/dev/null
 names=("$@")
 if [ ${#names[@]} -eq 0 ]; then
   for f in tools/fuzz/*_fuzzer.cc; do names+=("$(basename "$f" _fuzzer.cc)"); done

@@ -9,7 +9,8 @@
 set -euo pipefail
 packages=(libceres-dev libeigen3-dev libgeographiclib-dev libgflags-dev
           libgoogle-glog-dev nlohmann-json3-dev libfccp-dev
-          libgtest-dev libbenchmark-dev libssl-dev cmake g++ python3-matplotlib tshark)
+          libgtest-dev libbenchmark-dev libssl-dev cmake g++ python3-matplotlib tshark
+          pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pandas python3-pytest)
 for extra in "$@"; do
   case "$extra" in
     fuzz) packages+=(clang-14 libclang-rt-14-dev) ;;

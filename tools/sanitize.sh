@@ -19,7 +19,9 @@ cd "$(dirname "$0")/.."
 bash tools/install_deps.sh
 build=${SANITIZE_BUILD_DIR:-build-asan}
 flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=None \
+# Not the Python module: an instrumented extension needs the sanitizer
+# runtime preloaded into the interpreter (its C++ is the library's, run here).
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=None -DRADREG_BUILD_PYTHON=OFF \
   -DCMAKE_CXX_FLAGS="-O1 -g1 $flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 cmake --build "$build" -j"$(nproc)"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
