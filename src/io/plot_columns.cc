@@ -5,6 +5,7 @@
 
 #include "io/atomic_file.h"
 #include "io/csv_util.h"
+#include "io/huge_pages.h"
 #include "io/input_error.h"
 #include "io/plot_row.h"
 
@@ -103,7 +104,8 @@ PlotLog PlotLogFromTable(const PlotTable& table) {
   log.source = table.source;
   log.radar_ids = table.radar.ids;
   log.target_ids = table.target.ids;
-  log.plots.resize(table.rows);
+  log.plots.reserve(table.rows);  // no default construction: each plot is written once, below
+  AdviseHugePages(log.plots.data(), table.rows * sizeof(Plot));
   TableRow row(table);
   const auto id = [&](const IdColumn& ids, const std::vector<std::string>& complaints, size_t i, int column) {
     const int64_t code = ids.codes[static_cast<std::ptrdiff_t>(i) * ids.stride];
@@ -117,12 +119,13 @@ PlotLog PlotLogFromTable(const PlotTable& table) {
   };
   for (size_t i = 0; i < table.rows; ++i) {
     row.Seek(i);
-    Plot& p = log.plots[i];
+    Plot p;
     p.line = static_cast<long>(i) + 1;  // io/plot_where.h: a table's first plot is on line 1
     p.time_s = row.Number(kColumnTime);
     p.radar = id(table.radar, radar_complaints, i, kColumnRadar);
     p.target = id(table.target, target_complaints, i, kColumnTarget);
     ParsePlotMeasurement(row, c, &p);
+    log.plots.push_back(p);
   }
   return log;
 }

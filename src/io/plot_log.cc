@@ -30,6 +30,7 @@
 
 #include "io/atomic_file.h"
 #include "io/csv_util.h"
+#include "io/huge_pages.h"
 #include "io/input_error.h"
 #include "io/plot_row.h"
 #include "model/angles.h"
@@ -203,16 +204,6 @@ std::vector<Part> SplitText(std::string_view text, size_t n) {
     from = to;
   }
   return parts;
-}
-
-// Asks for transparent huge pages on a large allocation that is about to
-// be written: tens of thousands of page faults fewer (a hint; ignored
-// where unsupported).
-void AdviseHugePages(void* data, size_t bytes) {
-  constexpr uintptr_t kHuge = uintptr_t{1} << 21;
-  const uintptr_t begin = (reinterpret_cast<uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
-  const uintptr_t end = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kHuge - 1);
-  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 }
 
 // Maps the pages of [data, data + bytes) of an allocation, zeroed, ready
