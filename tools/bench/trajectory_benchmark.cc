@@ -43,6 +43,25 @@ std::string ProblemPath(int64_t which) {
   return std::string(RADREG_SOURCE_DIR) + (which ? "/problems/chen2012_adsb.json" : "/problems/chen2012_async.json");
 }
 
+// The timed body: RunBatch from the prior means once per iteration, and the
+// counters (plots, LM iterations, convergence, peak RSS).
+void SolveEachIteration(benchmark::State& state, const CalibrationData& data, const Sensors& sensors,
+                        const BatchOptions& o) {
+  const auto start = PriorMeans(data, sensors);
+  int iterations = 0;
+  bool converged = true;
+  for (auto _ : state) {
+    const CalibrationResult r = RunBatch(data, sensors, o, true, start);
+    iterations = r.iterations;
+    converged &= r.converged;
+    benchmark::DoNotOptimize(r.biases.data());
+  }
+  state.counters["plots"] = static_cast<double>(data.plots.size());
+  state.counters["lm_iterations"] = iterations;
+  state.counters["converged"] = converged;
+  state.counters["peak_rss_MB"] = PeakRssMb();
+}
+
 void BM_Trajectory(benchmark::State& state) {
   Problem p = ReadProblem(ProblemPath(state.range(0)));
   p.scans = static_cast<int>(state.range(1));
@@ -54,19 +73,7 @@ void BM_Trajectory(benchmark::State& state) {
   o.trajectory.frame_origin = p.fusion_center;
   o.reference_autodiff = state.range(2) != 0;
   if (!run.reference.reports.empty()) o.trajectory.reference = ReferencePoints(run.reference, data);
-  const auto start = PriorMeans(data, run.sensors);
-  int iterations = 0;
-  bool converged = true;
-  for (auto _ : state) {
-    const CalibrationResult r = RunBatch(data, run.sensors, o, true, start);
-    iterations = r.iterations;
-    converged &= r.converged;
-    benchmark::DoNotOptimize(r.biases.data());
-  }
-  state.counters["plots"] = static_cast<double>(data.plots.size());
-  state.counters["lm_iterations"] = iterations;
-  state.counters["converged"] = converged;
-  state.counters["peak_rss_MB"] = PeakRssMb();
+  SolveEachIteration(state, data, run.sensors, o);
 }
 
 // See the header. Also writes the run folder (see there).
@@ -100,19 +107,7 @@ void BM_TrajectorySortie(benchmark::State& state) {
   BatchOptions o;
   o.formulation = Formulation::kTrajectory;
   o.trajectory.frame_origin = p.fusion_center;
-  const auto start = PriorMeans(data, run.sensors);
-  int iterations = 0;
-  bool converged = true;
-  for (auto _ : state) {
-    const CalibrationResult r = RunBatch(data, run.sensors, o, true, start);
-    iterations = r.iterations;
-    converged &= r.converged;
-    benchmark::DoNotOptimize(r.biases.data());
-  }
-  state.counters["plots"] = static_cast<double>(data.plots.size());
-  state.counters["lm_iterations"] = iterations;
-  state.counters["converged"] = converged;
-  state.counters["peak_rss_MB"] = PeakRssMb();
+  SolveEachIteration(state, data, run.sensors, o);
 }
 
 void BM_TrajectoryMonteCarlo(benchmark::State& state) {
