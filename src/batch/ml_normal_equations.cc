@@ -8,6 +8,7 @@
 #include <glog/logging.h>
 
 #include "batch/parallel_for.h"
+#include "batch/zenith_branch.h"
 #include "residuals/analytic_models.h"
 #include "residuals/attitude_rotation.h"
 #include "model/direction.h"
@@ -23,9 +24,6 @@ constexpr long kGroupsPerChunk = 2048;
 // A group with more plots in zenith doubt than this starts from its plain
 // mean only (2^3 starts at most per group).
 constexpr int kMaxDoubtfulReadings = 3;
-
-// As batch/zenith_branch.h: a reading is possible within this many σε.
-constexpr double kZenithNoiseSigmas = 5.0;
 
 // One plot of a group at a target position: whitened residual e, ∂e/∂t
 // and (optionally) ∂e/∂β of its radar's slot.
@@ -267,8 +265,7 @@ NormalEquations MlNormalEquations::AccumulateModel(double const* const* bias, bo
           for (int k = 0; k < n; ++k) {
             const Plot& pg = plots[k];
             if (pass == 0 && k < 32 &&
-                AdmissibleReadings(pg.measured.elevation, bias[pg.slot][kElevation],
-                                   kZenithNoiseSigmas * pg.sigma[2]) == DirectionReadings::kBoth)
+                PlotReadings(pg.measured.elevation, pg.sigma[2], bias[pg.slot]) == DirectionReadings::kBoth)
               doubtful |= 1u << k;
             if (pass == 0 && std::abs(pg.measured.elevation) >
                                  kPi / 2 - std::abs(bias[pg.slot][kElevation]) - 3.0 * pg.sigma[2])
