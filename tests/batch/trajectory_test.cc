@@ -5,6 +5,7 @@
 #include "batch/trajectory_problem.h"
 
 #include <cmath>
+#include <memory>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -94,23 +95,40 @@ TEST(RadarTrack, ExactForQuadraticMotionAndContinuous) {
   }
 }
 
+// chen2012_sway, 12 scans, asynchronous radars with clock offsets: a
+// trajectory problem at the true biases and offsets (0.1, -0.1) s, for the
+// Jacobian checks below.
+struct SwayTrajectoryCase {
+  Problem p = LoadTestProblem("chen2012_sway.json");
+  AsyncRun run;
+  Sensors s;
+  CalibrationData data;
+  BatchOptions o;
+  std::vector<BiasVector> start;
+  std::unique_ptr<TrajectoryProblem> tp;
+
+  SwayTrajectoryCase() {
+    p.scans = 12;
+    const AsyncSpec spec{{4.8, 6.0}, {0.0, 1.3}, {0.25, -0.2}};
+    run = SimulateAsync(p, spec, true, true);
+    s = p.ToSensors();
+    for (auto& r : s.radars) r.time_offset_estimated = true;
+    data = PrepareCalibrationData(run.plots, s);
+    o.formulation = Formulation::kTrajectory;
+    o.trajectory.interval_s = p.scan_interval_s;
+    for (const auto& r : p.radars) start.push_back(r.bias);
+    tp = std::make_unique<TrajectoryProblem>(data, s, o, start, std::vector<double>{0.1, -0.1});
+  }
+};
+
 // The plot residual's chained Jacobian (autodiff over [β, Δt, p], the
 // trajectory map analytic) equals full automatic differentiation through
 // the trajectory, on swaying (unstabilised) platforms with clock offsets.
 TEST(TrajectoryPlotCost, JacobianMatchesFullAutoDiff) {
-  Problem p = LoadTestProblem("chen2012_sway.json");
-  p.scans = 12;
-  const AsyncSpec spec{{4.8, 6.0}, {0.0, 1.3}, {0.25, -0.2}};
-  const AsyncRun run = SimulateAsync(p, spec, true, true);
-  Sensors s = p.ToSensors();
-  for (auto& r : s.radars) r.time_offset_estimated = true;
-  const CalibrationData data = PrepareCalibrationData(run.plots, s);
-  BatchOptions o;
-  o.formulation = Formulation::kTrajectory;
-  o.trajectory.interval_s = p.scan_interval_s;
-  std::vector<BiasVector> start;
-  for (const auto& r : p.radars) start.push_back(r.bias);
-  TrajectoryProblem tp(data, s, o, start, {0.1, -0.1});
+  SwayTrajectoryCase c;
+  const CalibrationData& data = c.data;
+  const std::vector<BiasVector>& start = c.start;
+  TrajectoryProblem& tp = *c.tp;
   const auto& target = tp.targets()[0];
   std::mt19937_64 rng(11);
   std::normal_distribution<double> z(0.0, 1.0);
@@ -156,19 +174,10 @@ TEST(TrajectoryPlotCost, JacobianMatchesFullAutoDiff) {
 // (JacobiansAtPose), for each model, on a swaying platform.
 template <class Model>
 void ExpectPoseEvaluationMatchesAutoDiff() {
-  Problem p = LoadTestProblem("chen2012_sway.json");
-  p.scans = 12;
-  const AsyncSpec spec{{4.8, 6.0}, {0.0, 1.3}, {0.25, -0.2}};
-  const AsyncRun run = SimulateAsync(p, spec, true, true);
-  Sensors s = p.ToSensors();
-  for (auto& r : s.radars) r.time_offset_estimated = true;
-  const CalibrationData data = PrepareCalibrationData(run.plots, s);
-  BatchOptions o;
-  o.formulation = Formulation::kTrajectory;
-  o.trajectory.interval_s = p.scan_interval_s;
-  std::vector<BiasVector> start;
-  for (const auto& r : p.radars) start.push_back(r.bias);
-  TrajectoryProblem tp(data, s, o, start, {0.1, -0.1});
+  SwayTrajectoryCase c;
+  const CalibrationData& data = c.data;
+  const std::vector<BiasVector>& start = c.start;
+  TrajectoryProblem& tp = *c.tp;
   const auto& target = tp.targets()[0];
   std::mt19937_64 rng(12);
   std::normal_distribution<double> z(0.0, 1.0);
