@@ -338,9 +338,14 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
       LOG(WARNING) << buf;
     }
   }
-  if (options.ml_cross_check && options.formulation == Formulation::kMl && solve &&
-      options.loss == LossKind::kNone && res.multi_radar_groups > 0)
-    res.ml_cross_check = CrossCheckMl(data, sensors, options, start, &res);
+  if (options.ml_cross_check && options.formulation == Formulation::kMl && solve && res.multi_radar_groups > 0) {
+    if (options.loss == LossKind::kNone) {
+      res.ml_cross_check = CrossCheckMl(data, sensors, options, start, &res);
+    } else {
+      res.ml_cross_check = MlCrossCheck{};
+      res.ml_cross_check->note = "a robust loss is given (compare by hand with --formulation pairwise and the same --loss)";
+    }
+  }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

@@ -46,6 +46,13 @@ TEST(MlCrossCheck, AgreesOnTheReferenceProblem) {
   // The cross-check does not touch the ML solution.
   for (size_t k = 0; k < r.biases.size(); ++k)
     for (int b = 0; b < kNumBiases; ++b) EXPECT_EQ(r.biases[k][b], plain.biases[k][b]);
+  // With a robust loss it is not made, and says so.
+  o.loss = LossKind::kCauchy;
+  const CalibrationResult robust = RunBatch(data, run.sensors, o, true, PriorMeans(data, run.sensors));
+  ASSERT_TRUE(robust.ml_cross_check.has_value());
+  EXPECT_FALSE(robust.ml_cross_check->computed);
+  EXPECT_NE(robust.ml_cross_check->note.find("robust loss"), std::string::npos);
+  o.loss = LossKind::kNone;
   // Not for the other formulations.
   o.formulation = Formulation::kPairwise;
   EXPECT_FALSE(RunBatch(data, run.sensors, o, true, PriorMeans(data, run.sensors)).ml_cross_check.has_value());
