@@ -97,6 +97,20 @@ if(RADREG_BUILD_TESTS)
     gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60
                          PROPERTIES ENVIRONMENT "GLOG_minloglevel=2")
   endforeach()
+  # The README's commands, run (tests/docs/readme_test.py): every shell or
+  # Python block of README.md is marked runnable (and run here) or not.
+  find_program(RADREG_DOC_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(NOT RADREG_DOC_PYTHON)
+    find_program(RADREG_DOC_PYTHON NAMES python3 REQUIRED)
+  endif()
+  add_test(NAME readme_self_test COMMAND ${RADREG_DOC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/docs/readme_test.py --self-test)
+  if(RADREG_BUILD_PYTHON)
+    set(RADREG_README_PYTHON ${Python3_EXECUTABLE} ${CMAKE_BINARY_DIR}/python)
+  endif()
+  add_test(NAME readme_commands
+           COMMAND ${RADREG_DOC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/docs/readme_test.py
+                   ${CMAKE_CURRENT_SOURCE_DIR}/README.md $<TARGET_FILE:radreg> ${RADREG_README_PYTHON})
+  set_tests_properties(readme_commands PROPERTIES TIMEOUT 600)
   if(RADREG_BUILD_PYTHON)
     # pytest of the Python module (python/tests), with /usr/bin/python3.
     add_test(NAME python_module

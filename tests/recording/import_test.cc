@@ -539,12 +539,12 @@ TEST(ImportAssociation, OneCodeWornByTwoAircraftAFewKilometresApartIsTwoTargets)
             << sortie.summary["counted"].dump() << "\n";
 }
 
-// README "Bring your own recording": its sensors.json is
+// docs/recording.md "Bring your own recording": its sensors.json is
 // docs/examples/sensors_two_ships.json, which the reader takes as the text
 // explains, and the steps (import, then calibrate with and without the
 // ADS-B reference) run on an exported sortie with it.
 TEST(ImportReadme, BringYourOwnRecordingStepsRunWithTheHandWrittenSensorsFile) {
-  const std::string readme = testing::ReadAll(SourcePath("README.md"));
+  const std::string readme = testing::ReadAll(SourcePath("docs/recording.md"));
   const size_t section = readme.find("## Bring your own recording");
   ASSERT_NE(section, std::string::npos);
   const size_t begin = readme.find("```json\n", section);
