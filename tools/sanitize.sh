@@ -26,7 +26,11 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=None -DRADREG_BUILD_PYTHON=OFF \
 cmake --build "$build" -j"$(nproc)"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-# Every test but the Monte Carlo criterion (100 runs x 2 problems of the
+# Every test but: the Monte Carlo criterion (100 runs x 2 problems of the
 # trajectory solve, whose code the faster tests cover under the sanitizers
-# too: 8 s in Release, 125 s here, the suite's critical path).
-ctest --test-dir "$build" --output-on-failure -j"$(nproc)" -E 'MonteCarloSection6[.]RmseWithinTwentyPercentOfTheBound'
+# too: 8 s in Release, 125 s here, the suite's critical path); the two
+# tests that open the HTML page in chromium (a browser's time, not radreg's
+# code: the page's C++ side runs in the other HtmlCli tests); and the
+# README's commands (a documentation test; their code runs in the others).
+ctest --test-dir "$build" --output-on-failure -j"$(nproc)" \
+  -E 'MonteCarloSection6[.]RmseWithinTwentyPercentOfTheBound|HtmlCli[.](ReferenceRunPageRendersInChromium|ChromiumCheckCatches)|^readme_'
