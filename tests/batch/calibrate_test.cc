@@ -282,14 +282,22 @@ TEST(Information, MatchesCeresCovariance) {
   const SimulatedRun run = Simulate(p, 3, SimulationOptions{});
   const Sensors s = run.sensors;  // the paper's prior: full rank
   const CalibrationData data = PrepareCalibrationData(run.plots, s);
+  // One thread each: Ceres' multi-threaded evaluation sums the threads'
+  // parts in the order they finish, so where the reference's solver stops
+  // (and the covariance compared there) moved by a few 1e-11 relative from
+  // run to run, more under load; on one thread the test sees the same
+  // numbers every time.
   BatchOptions ro;
   ro.reference_autodiff = true;
+  ro.threads = 1;
   BatchProblem reference(data, s, ro, PriorMeans(data, s));
   ASSERT_EQ(reference.Solve().termination_type, ceres::CONVERGENCE);
   ASSERT_GT(reference.num_target_blocks(), 100);
   // The fast path moved to the reference's solution (its targets then at
   // their optimum for those biases, as the reference's are).
-  BatchProblem fast(data, s, BatchOptions{}, PriorMeans(data, s));
+  BatchOptions fo;
+  fo.threads = 1;
+  BatchProblem fast(data, s, fo, PriorMeans(data, s));
   fast.Solve();
   ASSERT_NE(fast.ml_normal_equations(), nullptr);
   fast.SetBiases(reference.biases());
