@@ -15,7 +15,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstddef>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace radreg {
@@ -41,6 +43,67 @@ void ParallelForChunks(int num_chunks, int threads, F&& f) {
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
   for (std::thread& t : pool) t.join();
+}
+
+// The threads the loading steps (validation, PrepareCalibrationData) use:
+// the machine's cores, at most 8.
+inline int LoadingThreads() {
+  return static_cast<int>(std::clamp<unsigned>(std::thread::hardware_concurrency(), 1, 8));
+}
+
+// Sorts `keys` by `less` on up to two threads: the two halves are sorted
+// on their own threads, then merged from the front on one thread and from
+// the back on the other. `less` must be a strict total order on the keys
+// (no two keys equal, e.g. the item's index as the last field): the sorted
+// order is then unique, so the result is std::sort's, whatever the threads.
+// `scratch` (resized to the keys' size; its old contents are lost) may be
+// kept by the caller across sorts so that its pages are faulted in once.
+template <typename T, typename Less>
+void SortDistinctKeys(std::vector<T>* keys, std::vector<T>* scratch, int threads, Less less) {
+  const size_t n = keys->size();
+  if (threads < 2 || n < (size_t{1} << 15)) {
+    std::sort(keys->begin(), keys->end(), less);
+    return;
+  }
+  T* const data = keys->data();
+  const size_t half = n / 2;
+  {
+    std::thread second([&] { std::sort(data + half, data + n, less); });
+    std::sort(data, data + half, less);
+    second.join();
+  }
+  std::vector<T>& out = *scratch;
+  out.resize(n);
+  const T* const a = data;
+  const T* const b = data + half;
+  const size_t na = half, nb = n - half;
+  const size_t front = n / 2;  // outputs [0, front) from the front, [front, n) from the back
+  std::thread back([&] {
+    size_t i = na, j = nb;  // one past the next element to take
+    for (size_t k = n; k-- > front;) {
+      if (j == 0 || (i > 0 && less(b[j - 1], a[i - 1]))) {
+        out[k] = a[--i];
+      } else {
+        out[k] = b[--j];
+      }
+    }
+  });
+  size_t i = 0, j = 0;
+  for (size_t k = 0; k < front; ++k) {
+    if (j == nb || (i < na && less(a[i], b[j]))) {
+      out[k] = a[i++];
+    } else {
+      out[k] = b[j++];
+    }
+  }
+  back.join();
+  keys->swap(out);
+}
+
+template <typename T, typename Less>
+void SortDistinctKeys(std::vector<T>* keys, int threads, Less less) {
+  std::vector<T> scratch;
+  SortDistinctKeys(keys, &scratch, threads, less);
 }
 
 }  // namespace radreg

@@ -1,11 +1,14 @@
 #include "batch/plot_geometry.h"
 
 #include <algorithm>
-#include <numeric>
+#include <exception>
+#include <vector>
 
 #include <glog/logging.h>
 
+#include "batch/parallel_for.h"
 #include "geodesy/geodesy.h"
+#include "io/huge_pages.h"
 #include "io/input_error.h"
 
 namespace radreg {
@@ -50,72 +53,131 @@ CalibrationData PrepareCalibrationData(const PlotLog& log, const Sensors& sensor
     data.sensor_index.push_back(static_cast<int>(s));
   }
 
+  // The per-plot constants, on the loading threads, each thread into its
+  // own range (pre-faulted by it: the kernel's zeroing of ~400 bytes a
+  // plot is shared too).
+  const int threads = LoadingThreads();
+  const int n = static_cast<int>(log.plots.size());
+  constexpr int kChunk = 1 << 15;
+  const int chunks = ChunkCount(n, kChunk);
   data.plots.reserve(log.plots.size());
+  AdviseHugePages(data.plots.data(), data.plots.capacity() * sizeof(PlotGeometry));
+  ParallelForChunks(chunks, threads, [&](int c) {
+    const int begin = c * kChunk, end = std::min(n, (c + 1) * kChunk);
+    PrefaultForWriting(data.plots.data() + begin, static_cast<size_t>(end - begin) * sizeof(PlotGeometry));
+  });
+  data.plots.resize(log.plots.size());
+  ParallelForChunks(chunks, threads, [&](int c) {
+    for (int i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+      const Plot& p = log.plots[i];
+      const int radar = log_to_radar[p.radar];
+      const RadarSensor& sensor = sensors.radars[data.sensor_index[radar]];
+      PlotGeometry& g = data.plots[i];
+      g.plot = i;
+      g.radar = radar;
+      g.target = p.target;
+      g.time_s = p.time_s;
+      g.line = p.line;
+      g.measured = p.measured;
+      g.sigma[0] = sensor.sigma_range_m;
+      g.sigma[1] = sensor.sigma_azimuth_rad;
+      g.sigma[2] = sensor.sigma_elevation_rad;
+      g.radar_ecef = EcefFromGeodetic(p.radar_position);
+      g.ecef_from_enu = EcefFromEnuRotation(p.radar_position);
+      g.attitude = p.attitude;
+      g.abcm = MakeAbcmFrame(p.measured, p.attitude);
+    }
+  });
+  // r̄ summed in plot order, as before (the same bits).
   std::vector<double> range_sum(data.radar_ids.size(), 0.0);
   std::vector<int> range_count(data.radar_ids.size(), 0);
-  for (size_t i = 0; i < log.plots.size(); ++i) {
-    const Plot& p = log.plots[i];
-    const int radar = log_to_radar[p.radar];
-    const RadarSensor& sensor = sensors.radars[data.sensor_index[radar]];
-    PlotGeometry g;
-    g.plot = static_cast<int>(i);
-    g.radar = radar;
-    g.target = p.target;
-    g.time_s = p.time_s;
-    g.line = p.line;
-    g.measured = p.measured;
-    g.sigma[0] = sensor.sigma_range_m;
-    g.sigma[1] = sensor.sigma_azimuth_rad;
-    g.sigma[2] = sensor.sigma_elevation_rad;
-    g.radar_ecef = EcefFromGeodetic(p.radar_position);
-    g.ecef_from_enu = EcefFromEnuRotation(p.radar_position);
-    g.attitude = p.attitude;
-    g.abcm = MakeAbcmFrame(p.measured, p.attitude);
-    range_sum[radar] += p.measured.range;
-    ++range_count[radar];
-    data.plots.push_back(g);
+  for (const PlotGeometry& g : data.plots) {
+    range_sum[g.radar] += g.measured.range;
+    ++range_count[g.radar];
   }
   for (size_t r = 0; r < data.radar_ids.size(); ++r) {
     data.mean_range_m.push_back(range_count[r] ? range_sum[r] / range_count[r] : 0.0);
   }
 
-  // Groups: sort by (target, time), cut where the time moves on by more
+  // Groups: sort by (target, time), ties by index (a stable sort: keys of
+  // the index last, all distinct), cut where the time moves on by more
   // than the window from the group's first stamp.
-  std::vector<int> order(data.plots.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    const PlotGeometry &pa = data.plots[a], &pb = data.plots[b];
-    if (pa.target != pb.target) return pa.target < pb.target;
-    return pa.time_s < pb.time_s;
+  struct Key {
+    int target;
+    double time_s;
+    int index;
+  };
+  std::vector<Key> keys(data.plots.size());
+  ParallelForChunks(chunks, threads, [&](int c) {
+    for (int i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i)
+      keys[i] = {data.plots[i].target, data.plots[i].time_s, i};
   });
-  for (size_t k = 0; k < order.size();) {
-    PlotGroup group;
-    const PlotGeometry& first = data.plots[order[k]];
-    group.target = first.target;
-    group.time_s = first.time_s;
-    size_t end = k;
-    while (end < order.size() && data.plots[order[end]].target == first.target &&
-           data.plots[order[end]].time_s - first.time_s <= kSimultaneousWindowS) {
-      group.members.push_back(order[end]);
-      ++end;
-    }
-    std::sort(group.members.begin(), group.members.end(), [&](int a, int b) {
-      return data.plots[a].radar < data.plots[b].radar;
-    });
-    for (size_t m = 1; m < group.members.size(); ++m) {
-      const PlotGeometry& a = data.plots[group.members[m - 1]];
-      const PlotGeometry& b = data.plots[group.members[m]];
-      if (a.radar == b.radar) {
-        throw InputError(InputErrorMessage(
-            log.source, log.plots[b.plot].line, "time_s",
-            "radar " + data.radar_ids[a.radar] + " has two plots of target " +
-                log.target_ids[a.target] + " at the same time (lines " +
-                std::to_string(log.plots[a.plot].line) + " and " +
-                std::to_string(log.plots[b.plot].line) + ")"));
+  SortDistinctKeys(&keys, threads, [](const Key& a, const Key& b) {
+    if (a.target != b.target) return a.target < b.target;
+    if (a.time_s != b.time_s) return a.time_s < b.time_s;
+    return a.index < b.index;
+  });
+  std::vector<int> order(keys.size());
+  for (size_t k = 0; k < keys.size(); ++k) order[k] = keys[k].index;
+  keys = {};
+  // The sorted plots cut into one part per thread where the target
+  // changes (a group never spans two targets); each part's groups are
+  // formed on its own thread and the parts joined in order, and the first
+  // part's error is the one thrown: those of one pass in order.
+  const size_t parts = order.size() < (size_t{1} << 15) ? 1 : static_cast<size_t>(threads);
+  std::vector<size_t> cut(parts + 1, order.size());
+  cut[0] = 0;
+  for (size_t t = 1; t < parts; ++t) {
+    size_t k = std::max(cut[t - 1], order.size() / parts * t);
+    while (k > 0 && k < order.size() && data.plots[order[k]].target == data.plots[order[k - 1]].target) ++k;
+    cut[t] = k;
+  }
+  std::vector<std::vector<PlotGroup>> part_groups(parts);
+  std::vector<std::exception_ptr> part_error(parts);
+  ParallelForChunks(static_cast<int>(parts), threads, [&](int t) {
+    try {
+      std::vector<PlotGroup>& groups = part_groups[t];
+      for (size_t k = cut[t]; k < cut[t + 1];) {
+        PlotGroup group;
+        const PlotGeometry& first = data.plots[order[k]];
+        group.target = first.target;
+        group.time_s = first.time_s;
+        size_t end = k;
+        while (end < cut[t + 1] && data.plots[order[end]].target == first.target &&
+               data.plots[order[end]].time_s - first.time_s <= kSimultaneousWindowS) {
+          ++end;
+        }
+        group.members.assign(order.begin() + static_cast<long>(k), order.begin() + static_cast<long>(end));
+        std::sort(group.members.begin(), group.members.end(), [&](int a, int b) {
+          return data.plots[a].radar < data.plots[b].radar;
+        });
+        for (size_t m = 1; m < group.members.size(); ++m) {
+          const PlotGeometry& a = data.plots[group.members[m - 1]];
+          const PlotGeometry& b = data.plots[group.members[m]];
+          if (a.radar == b.radar) {
+            throw InputError(InputErrorMessage(
+                log.source, log.plots[b.plot].line, "time_s",
+                "radar " + data.radar_ids[a.radar] + " has two plots of target " +
+                    log.target_ids[a.target] + " at the same time (lines " +
+                    std::to_string(log.plots[a.plot].line) + " and " +
+                    std::to_string(log.plots[b.plot].line) + ")"));
+          }
+        }
+        groups.push_back(std::move(group));
+        k = end;
       }
+    } catch (...) {
+      part_error[t] = std::current_exception();
     }
-    data.groups.push_back(std::move(group));
-    k = end;
+  });
+  size_t total = 0;
+  for (size_t t = 0; t < parts; ++t) {
+    if (part_error[t]) std::rethrow_exception(part_error[t]);
+    total += part_groups[t].size();
+  }
+  data.groups.reserve(total);
+  for (std::vector<PlotGroup>& groups : part_groups) {
+    for (PlotGroup& g : groups) data.groups.push_back(std::move(g));
   }
   return data;
 }

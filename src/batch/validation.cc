@@ -4,12 +4,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <numeric>
-#include <set>
 
 #include <Eigen/Core>
 #include <glog/logging.h>
 
+#include "batch/parallel_for.h"
 #include "batch/plot_geometry.h"
 #include "geodesy/geodesy.h"
 #include "io/atomic_file.h"
@@ -150,21 +149,41 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
   }
   for (const int r : with_plots) report.plots_per_radar[log.radar_ids[r]] = count[r];
 
+  // The orders below are sorts of compact keys (the plot's index last, so
+  // no two keys are equal and the order is the one std::sort of the
+  // indices with the same comparison gives), on the loading threads; the
+  // scans over them read the keys, and a plot only for a finding.
+  const int threads = LoadingThreads();
+  const int n = static_cast<int>(plots.size());
+  constexpr int kChunk = 1 << 16;
+  const int chunks = ChunkCount(n, kChunk);
+  struct Key {
+    int radar, target;
+    double time_s;
+    int index;
+  };
+  std::vector<Key> keys(plots.size()), scratch;
+  const auto fill_keys = [&](bool with_target) {
+    ParallelForChunks(chunks, threads, [&](int c) {
+      for (int i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i)
+        keys[i] = {plots[i].radar, with_target ? plots[i].target : 0, plots[i].time_s, i};
+    });
+  };
+
   // 4. Duplicates: one radar, one target, time_s within the window.
-  std::vector<int> order(plots.size());
-  std::iota(order.begin(), order.end(), 0);
   {
-    std::sort(order.begin(), order.end(), [&](int a, int b) {
-      const Plot &pa = plots[a], &pb = plots[b];
-      if (pa.radar != pb.radar) return pa.radar < pb.radar;
-      if (pa.target != pb.target) return pa.target < pb.target;
-      if (pa.time_s != pb.time_s) return pa.time_s < pb.time_s;
-      return a < b;
+    fill_keys(true);
+    SortDistinctKeys(&keys, &scratch, threads, [](const Key& a, const Key& b) {
+      if (a.radar != b.radar) return a.radar < b.radar;
+      if (a.target != b.target) return a.target < b.target;
+      if (a.time_s != b.time_s) return a.time_s < b.time_s;
+      return a.index < b.index;
     });
     Findings duplicates;
-    for (size_t k = 1; k < order.size(); ++k) {
-      const Plot &a = plots[order[k - 1]], &b = plots[order[k]];
-      if (a.radar != b.radar || a.target != b.target || b.time_s - a.time_s > kSimultaneousWindowS) continue;
+    for (size_t k = 1; k < keys.size(); ++k) {
+      const Key &ka = keys[k - 1], &kb = keys[k];
+      if (ka.radar != kb.radar || ka.target != kb.target || kb.time_s - ka.time_s > kSimultaneousWindowS) continue;
+      const Plot &a = plots[ka.index], &b = plots[kb.index];
       duplicates.Add(std::max(a.line, b.line), "time_s",
                      "radar " + log.radar_ids[a.radar] + " has two plots of target " + log.target_ids[a.target] +
                          " at the same time (" + Lines(log, a.line, b.line) + ", time_s " + FormatDouble(a.time_s) +
@@ -175,28 +194,36 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
 
   // 5. Platform motion: consecutive plots of one radar, by time.
   {
+    fill_keys(false);
+    SortDistinctKeys(&keys, &scratch, threads, [](const Key& a, const Key& b) {
+      if (a.radar != b.radar) return a.radar < b.radar;
+      if (a.time_s != b.time_s) return a.time_s < b.time_s;
+      return a.index < b.index;
+    });
+    // Each plot's platform position in ECEF, in the sorted order.
     std::vector<Eigen::Vector3d> ecef(plots.size());
-    for (size_t i = 0; i < plots.size(); ++i) ecef[i] = EcefFromGeodetic(plots[i].radar_position);
-    std::sort(order.begin(), order.end(), [&](int a, int b) {
-      const Plot &pa = plots[a], &pb = plots[b];
-      if (pa.radar != pb.radar) return pa.radar < pb.radar;
-      if (pa.time_s != pb.time_s) return pa.time_s < pb.time_s;
-      return a < b;
+    ParallelForChunks(chunks, threads, [&](int c) {
+      for (int k = c * kChunk; k < std::min(n, (c + 1) * kChunk); ++k)
+        ecef[k] = EcefFromGeodetic(plots[keys[k].index].radar_position);
     });
     Findings jumps;
-    for (size_t k = 1; k < order.size(); ++k) {
-      const Plot &a = plots[order[k - 1]], &b = plots[order[k]];
-      if (a.radar != b.radar) continue;
-      const double dt = b.time_s - a.time_s;
-      const double distance = (ecef[order[k]] - ecef[order[k - 1]]).norm();
-      const std::string radar = log.radar_ids[a.radar];
-      const std::string where = " (" + Lines(log, a.line, b.line) + ", time_s " + FormatDouble(a.time_s) + " and " +
-                                FormatDouble(b.time_s) + ")";
+    for (size_t k = 1; k < keys.size(); ++k) {
+      if (keys[k - 1].radar != keys[k].radar) continue;
+      const double dt = keys[k].time_s - keys[k - 1].time_s;
+      const double distance = (ecef[k] - ecef[k - 1]).norm();
+      // The message's parts, made only for a finding.
+      const auto radar = [&] { return log.radar_ids[keys[k].radar]; };
+      const auto where = [&] {
+        const Plot &a = plots[keys[k - 1].index], &b = plots[keys[k].index];
+        return " (" + Lines(log, a.line, b.line) + ", time_s " + FormatDouble(a.time_s) + " and " +
+               FormatDouble(b.time_s) + ")";
+      };
+      const auto later_line = [&] { return std::max(plots[keys[k - 1].index].line, plots[keys[k].index].line); };
       if (dt <= kSimultaneousWindowS) {
         if (distance > kSameInstantPositionToleranceM) {
-          jumps.Add(std::max(a.line, b.line), kPositionFields,
-                    "radar " + radar + " is at two positions " + Rounded(distance) + " m apart at the same time" +
-                        where + ": plots of one radar within 1 ms must give the same platform position (to " +
+          jumps.Add(later_line(), kPositionFields,
+                    "radar " + radar() + " is at two positions " + Rounded(distance) + " m apart at the same time" +
+                        where() + ": plots of one radar within 1 ms must give the same platform position (to " +
                         Rounded(kSameInstantPositionToleranceM) + " m)");
         }
         continue;
@@ -204,49 +231,56 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
       // Allowing the same position tolerance, the platform would have to
       // move faster than any radar platform does.
       if (distance - kSameInstantPositionToleranceM > kMaxPlatformSpeedMps * dt) {
-        jumps.Add(std::max(a.line, b.line), kPositionFields,
-                  "radar " + radar + "'s platform moves " + Rounded(distance) + " m in " + Printf("%.6g", dt) +
-                      " s" + where + ", " + Rounded(distance / dt) + " m/s, faster than any radar platform (limit " +
+        jumps.Add(later_line(), kPositionFields,
+                  "radar " + radar() + "'s platform moves " + Rounded(distance) + " m in " + Printf("%.6g", dt) +
+                      " s" + where() + ", " + Rounded(distance / dt) + " m/s, faster than any radar platform (limit " +
                       Rounded(kMaxPlatformSpeedMps) + " m/s): a corrupted position or time_s");
       }
     }
     jumps.ThrowIfAny(log, plots_file, "impossible platform moves");
   }
 
-  // 6. Simultaneous groups, formed as batch/plot_geometry forms them.
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    const Plot &pa = plots[a], &pb = plots[b];
-    if (pa.target != pb.target) return pa.target < pb.target;
-    return pa.time_s < pb.time_s;
+  // 6. Simultaneous groups, formed as batch/plot_geometry forms them (the
+  // stable order by target and time: ties by index).
+  fill_keys(true);
+  SortDistinctKeys(&keys, &scratch, threads, [](const Key& a, const Key& b) {
+    if (a.target != b.target) return a.target < b.target;
+    if (a.time_s != b.time_s) return a.time_s < b.time_s;
+    return a.index < b.index;
   });
+  scratch = {};
   report.groups_by_radars.assign(static_cast<size_t>(report.radars) + 1, 0);
-  for (size_t k = 0; k < order.size();) {
-    const Plot& first = plots[order[k]];
-    std::set<int> radars;
+  std::vector<long> radar_in_group(n_radars, -1);  // the last group that had a plot of the radar
+  for (size_t k = 0; k < keys.size();) {
+    const Key& first = keys[k];
+    size_t radars = 0;  // distinct radars of the group
     size_t end = k;
-    while (end < order.size() && plots[order[end]].target == first.target &&
-           plots[order[end]].time_s - first.time_s <= kSimultaneousWindowS) {
-      radars.insert(plots[order[end]].radar);
+    while (end < keys.size() && keys[end].target == first.target &&
+           keys[end].time_s - first.time_s <= kSimultaneousWindowS) {
+      long& seen = radar_in_group[keys[end].radar];
+      if (seen != static_cast<long>(k)) {
+        seen = static_cast<long>(k);
+        ++radars;
+      }
       ++end;
     }
     ++report.groups;
-    ++report.groups_by_radars[radars.size()];
-    if (radars.size() >= 2) {
+    ++report.groups_by_radars[radars];
+    if (radars >= 2) {
       ++report.simultaneous_groups;
     } else {
       report.plots_unpaired += static_cast<long>(end - k);
     }
     k = end;
   }
+  keys = {};
   // Whether two radars share a target id at all (at any times).
-  std::vector<std::set<int>> targets_of(n_radars);
-  for (const Plot& p : plots) targets_of[p.radar].insert(p.target);
+  std::vector<int> first_radar_of(log.target_ids.size(), -1);
   bool share = false;
-  for (size_t i = 0; i < n_radars && !share; ++i) {
-    for (size_t j = i + 1; j < n_radars && !share; ++j) {
-      for (const int t : targets_of[i]) share = share || targets_of[j].count(t) != 0;
-    }
+  for (const Plot& p : plots) {
+    int& r = first_radar_of[p.target];
+    if (r < 0) r = p.radar;
+    share = share || r != p.radar;
   }
   const std::string counts = std::to_string(report.plots) + " plots of " + std::to_string(report.targets) +
                              " targets by " + std::to_string(report.radars) + " radars";

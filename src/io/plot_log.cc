@@ -206,18 +206,6 @@ std::vector<Part> SplitText(std::string_view text, size_t n) {
   return parts;
 }
 
-// Maps the pages of [data, data + bytes) of an allocation, zeroed, ready
-// for writing (MADV_POPULATE_WRITE, Linux 5.14; a hint, ignored where
-// unsupported).
-void PrefaultForWriting(void* data, size_t bytes) {
-#ifdef MADV_POPULATE_WRITE
-  const uintptr_t page = static_cast<uintptr_t>(::sysconf(_SC_PAGESIZE));
-  const uintptr_t begin = reinterpret_cast<uintptr_t>(data) & ~(page - 1);
-  const uintptr_t end = reinterpret_cast<uintptr_t>(data) + bytes;
-  if (bytes > 0) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE);
-#endif
-}
-
 // Makes room for `needed` plots; `estimate`: how many the whole file
 // probably holds (0 if unknown).
 void Reserve(std::vector<Plot>* plots, size_t needed, size_t estimate) {

@@ -10,6 +10,8 @@
 // cache (posix_fadvise DONTNEED) before each read, so it reads the disk.
 // MB/s is bytes of the file over wall time (UseRealTime); the CPU column is
 // the whole process (MeasureProcessCPUTime), i.e. both threads.
+// BM_ValidatePlotLog and BM_PrepareCalibrationData time the two loading
+// steps `radreg calibrate` runs after the read, on the same plots.
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -18,6 +20,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "batch/plot_geometry.h"
+#include "batch/validation.h"
 #include "io/plot_log.h"
 #include "io/sensors_io.h"
 #include "sim/simulator.h"
@@ -75,6 +79,43 @@ void Read(benchmark::State& state, bool cold) {
 void BM_ReadPlotLog(benchmark::State& state) { Read(state, false); }
 void BM_ReadPlotLogCold(benchmark::State& state) { Read(state, true); }
 
+// The loading steps after the read, on the same plots (read once): the
+// semantic checks (batch/validation.h) and the per-plot constants and
+// groups (PrepareCalibrationData); both on the loading threads.
+const PlotLog& LoadedLog() {
+  static const PlotLog log = ReadPlotLog(PlotFile());
+  return log;
+}
+const Sensors& LoadedSensors() {
+  static const Sensors sensors =
+      ReadSensors((fs::temp_directory_path() / "radreg_plot_log_benchmark" / "sensors.json").string());
+  return sensors;
+}
+
+void BM_ValidatePlotLog(benchmark::State& state) {
+  const PlotLog& log = LoadedLog();
+  const Sensors& sensors = LoadedSensors();
+  ValidationOptions options;
+  options.require_simultaneous = true;
+  for (auto _ : state) {
+    const ValidationReport report = ValidatePlotLog(log, sensors, options);
+    benchmark::DoNotOptimize(report.groups);
+  }
+  state.counters["plots"] = static_cast<double>(log.plots.size());
+}
+
+void BM_PrepareCalibrationData(benchmark::State& state) {
+  const PlotLog& log = LoadedLog();
+  const Sensors& sensors = LoadedSensors();
+  for (auto _ : state) {
+    const CalibrationData data = PrepareCalibrationData(log, sensors);
+    benchmark::DoNotOptimize(data.groups.data());
+  }
+  state.counters["plots"] = static_cast<double>(log.plots.size());
+}
+
+BENCHMARK(BM_ValidatePlotLog)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_PrepareCalibrationData)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 BENCHMARK(BM_ReadPlotLog)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)
     ->UseRealTime()->MeasureProcessCPUTime();
 BENCHMARK(BM_ReadPlotLogCold)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)
