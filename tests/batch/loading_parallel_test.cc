@@ -1,0 +1,225 @@
+// The loading steps on two threads (batch/parallel_for.h SortDistinctKeys,
+// batch/validation.cc, batch/plot_geometry.cc): the same orders, groups,
+// counts and errors as one sequential pass, on logs large enough for the
+// parallel paths (more than 2^15 plots), in a shuffled plot order.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "batch/parallel_for.h"
+#include "batch/plot_geometry.h"
+#include "batch/validation.h"
+#include "data/plot.h"
+#include "data/sensors.h"
+#include "geodesy/geodesy.h"
+#include "io/input_error.h"
+#include "model/angles.h"
+
+namespace radreg {
+namespace {
+
+struct Key {
+  int a;
+  double t;
+  int index;
+};
+bool Less(const Key& x, const Key& y) {
+  if (x.a != y.a) return x.a < y.a;
+  if (x.t != y.t) return x.t < y.t;
+  return x.index < y.index;
+}
+
+TEST(SortDistinctKeys, IsStdSortOnEveryThreadCountAndSize) {
+  std::mt19937_64 rng(7);
+  for (const size_t n : {size_t{0}, size_t{1}, size_t{5}, size_t{1} << 15, (size_t{1} << 15) + 1, size_t{100001}}) {
+    std::vector<Key> keys(n);
+    // Few distinct (a, t): long runs of ties broken by the index; signed
+    // zeros compare equal.
+    for (size_t i = 0; i < n; ++i)
+      keys[i] = {static_cast<int>(rng() % 7), (rng() % 3 == 0 ? -0.0 : 0.0) + static_cast<double>(rng() % 5),
+                 static_cast<int>(i)};
+    std::shuffle(keys.begin(), keys.end(), rng);
+    std::vector<Key> expected = keys;
+    std::sort(expected.begin(), expected.end(), Less);
+    for (const int threads : {1, 2, 3}) {
+      std::vector<Key> sorted = keys, scratch(3);
+      SortDistinctKeys(&sorted, &scratch, threads, Less);
+      ASSERT_EQ(sorted.size(), n);
+      for (size_t i = 0; i < n; ++i) ASSERT_EQ(sorted[i].index, expected[i].index) << n << " " << threads << " " << i;
+    }
+  }
+}
+
+// A log of 3 radars and 60 targets, 1000 scans, in shuffled order: each
+// radar sees each target on most scans, stamps jittered within 1 ms or
+// just beyond, so that groups are of 1, 2 and 3 radars and some stamps of
+// one scan fall into two groups.
+PlotLog BigLog(unsigned seed) {
+  PlotLog log;
+  log.source = "big.csv";
+  log.radar_ids = {"R1", "R2", "R3"};
+  for (int j = 0; j < 60; ++j) log.target_ids.push_back("T" + std::to_string(j));
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int scan = 0; scan < 1000; ++scan) {
+    for (int target = 0; target < 60; ++target) {
+      for (int radar = 0; radar < 3; ++radar) {
+        if (unit(rng) < 0.2) continue;
+        Plot p;
+        p.time_s = scan * 5.0 + (unit(rng) < 0.1 ? 0.0015 : 0.0009 * unit(rng));
+        p.radar = radar;
+        p.target = target;
+        p.measured = {60000.0 + 1000.0 * unit(rng), DegToRad(360.0 * unit(rng)), DegToRad(10.0 * unit(rng))};
+        // Platforms drift slowly (well under any speed limit).
+        p.radar_position = {40.0 + 0.1 * radar + 1e-6 * scan, 116.0 - 0.1 * radar, 10.0};
+        log.plots.push_back(p);
+      }
+    }
+  }
+  std::shuffle(log.plots.begin(), log.plots.end(), rng);
+  for (size_t i = 0; i < log.plots.size(); ++i) log.plots[i].line = static_cast<long>(i) + 2;
+  return log;
+}
+
+Sensors ThreeRadars() {
+  Sensors s;
+  s.source = "sensors.json";
+  for (const char* id : {"R1", "R2", "R3"}) {
+    RadarSensor r;
+    r.id = id;
+    r.sigma_range_m = 50.0;
+    r.sigma_azimuth_rad = DegToRad(0.5);
+    r.sigma_elevation_rad = DegToRad(0.5);
+    s.radars.push_back(r);
+  }
+  return s;
+}
+
+// The groups as one sequential pass forms them: stable sort by (target,
+// time), cut at the window from each group's first stamp, members by radar.
+std::vector<std::vector<int>> SequentialGroups(const PlotLog& log) {
+  std::vector<int> order(log.plots.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    if (log.plots[a].target != log.plots[b].target) return log.plots[a].target < log.plots[b].target;
+    return log.plots[a].time_s < log.plots[b].time_s;
+  });
+  std::vector<std::vector<int>> groups;
+  for (size_t k = 0; k < order.size();) {
+    size_t end = k;
+    while (end < order.size() && log.plots[order[end]].target == log.plots[order[k]].target &&
+           log.plots[order[end]].time_s - log.plots[order[k]].time_s <= kSimultaneousWindowS)
+      ++end;
+    std::vector<int> members(order.begin() + static_cast<long>(k), order.begin() + static_cast<long>(end));
+    std::stable_sort(members.begin(), members.end(),
+                     [&](int a, int b) { return log.plots[a].radar < log.plots[b].radar; });
+    groups.push_back(members);
+    k = end;
+  }
+  return groups;
+}
+
+TEST(LoadingParallel, GroupsAndCountsAreThoseOfOneSequentialPass) {
+  const PlotLog log = BigLog(11);
+  ASSERT_GT(log.plots.size(), size_t{1} << 17);
+  const Sensors sensors = ThreeRadars();
+  const std::vector<std::vector<int>> expected = SequentialGroups(log);
+
+  ValidationOptions options;
+  const ValidationReport report = ValidatePlotLog(log, sensors, options);
+  long simultaneous = 0, unpaired = 0;
+  std::vector<long> by_radars(4, 0);
+  for (const std::vector<int>& g : expected) {
+    std::set<int> radars;
+    for (const int i : g) radars.insert(log.plots[i].radar);
+    ++by_radars[radars.size()];
+    if (radars.size() >= 2) ++simultaneous;
+    else unpaired += static_cast<long>(g.size());
+  }
+  EXPECT_EQ(report.groups, static_cast<long>(expected.size()));
+  EXPECT_EQ(report.simultaneous_groups, simultaneous);
+  EXPECT_EQ(report.plots_unpaired, unpaired);
+  EXPECT_EQ(report.groups_by_radars, by_radars);
+  EXPECT_GT(by_radars[1], 0);
+  EXPECT_GT(by_radars[2], 0);
+  EXPECT_GT(by_radars[3], 0);
+
+  const CalibrationData data = PrepareCalibrationData(log, sensors);
+  ASSERT_EQ(data.groups.size(), expected.size());
+  for (size_t g = 0; g < expected.size(); ++g) {
+    ASSERT_EQ(data.groups[g].members, expected[g]) << g;
+    EXPECT_EQ(data.groups[g].target, log.plots[expected[g][0]].target);
+  }
+  ASSERT_EQ(data.plots.size(), log.plots.size());
+  double sum[3] = {0, 0, 0};
+  int count[3] = {0, 0, 0};
+  for (size_t i = 0; i < log.plots.size(); ++i) {
+    const Plot& p = log.plots[i];
+    const PlotGeometry& g = data.plots[i];
+    ASSERT_EQ(g.plot, static_cast<int>(i));
+    ASSERT_EQ(g.radar, p.radar);  // the sensors' order is the log's
+    ASSERT_EQ(g.line, p.line);
+    ASSERT_EQ(g.radar_ecef, EcefFromGeodetic(p.radar_position));
+    ASSERT_EQ(g.ecef_from_enu, EcefFromEnuRotation(p.radar_position));
+    sum[p.radar] += p.measured.range;
+    ++count[p.radar];
+  }
+  for (int r = 0; r < 3; ++r) EXPECT_EQ(data.mean_range_m[r], sum[r] / count[r]);  // same order: same bits
+}
+
+// Two plots of one radar and target within 1 ms, once near the start of the
+// sorted order and once near its end (the other thread's part): the error
+// names the first of the sorted order, as one pass does.
+TEST(LoadingParallel, FirstDuplicateOfTheSortedOrderIsReported) {
+  PlotLog log = BigLog(12);
+  const Sensors sensors = ThreeRadars();
+  const auto add_duplicate = [&](int target) {
+    for (const Plot& p : log.plots) {
+      if (p.target != target) continue;
+      Plot d = p;
+      d.time_s += 0.0001;
+      d.line = static_cast<long>(log.plots.size()) + 2;
+      log.plots.push_back(d);
+      return;
+    }
+  };
+  add_duplicate(58);
+  add_duplicate(1);
+  const std::vector<std::vector<int>> groups = SequentialGroups(log);
+  std::string expected;
+  for (const std::vector<int>& g : groups) {
+    for (size_t m = 1; m < g.size() && expected.empty(); ++m) {
+      const Plot &a = log.plots[g[m - 1]], &b = log.plots[g[m]];
+      if (a.radar == b.radar)
+        expected = InputErrorMessage(log.source, b.line, "time_s",
+                                     "radar " + log.radar_ids[a.radar] + " has two plots of target " +
+                                         log.target_ids[a.target] + " at the same time (lines " +
+                                         std::to_string(a.line) + " and " + std::to_string(b.line) + ")");
+    }
+    if (!expected.empty()) break;
+  }
+  ASSERT_NE(expected.find("target T1 "), std::string::npos) << expected;
+  try {
+    PrepareCalibrationData(log, sensors);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), expected);
+  }
+  // ValidatePlotLog finds both (its duplicate check), reporting the earlier line.
+  try {
+    ValidatePlotLog(log, sensors, ValidationOptions{});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("(and 1 more such pairs)"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace radreg
