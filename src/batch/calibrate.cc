@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include <glog/logging.h>
 
@@ -94,6 +95,16 @@ CalibrationResult ResultFor(const CalibrationData& data, const Sensors& sensors,
   return res;
 }
 
+// The time of the information step (the information matrix, the
+// covariance and the observability report: FinishResult), logged with the
+// solver's report.
+void LogInformationSeconds(const BatchOptions& options, std::chrono::steady_clock::time_point start) {
+  char buf[120];
+  std::snprintf(buf, sizeof buf, "information, covariance and observability: %.3f s",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  SolveLog(options.log_per_solve, SolveLogLevel::kInfo, buf);
+}
+
 // The trajectory formulation's part of RunBatch: builds and solves the
 // problem, fills the counts, estimates and parameter space of *res and
 // returns the information.
@@ -101,6 +112,7 @@ BiasInformation RunTrajectory(const CalibrationData& data, const Sensors& sensor
                               const BatchOptions& options, bool solve,
                               const std::vector<BiasVector>& start,
                               const std::vector<double>& start_time_offsets, CalibrationResult* res,
+                              std::chrono::steady_clock::time_point* information_start,
                               const std::function<void(TrajectoryProblem*)>& set_trajectories = nullptr) {
   TrajectoryProblem tp(data, sensors, options, start, start_time_offsets);
   if (set_trajectories) set_trajectories(&tp);
@@ -170,6 +182,7 @@ BiasInformation RunTrajectory(const CalibrationData& data, const Sensors& sensor
     e.shift_note = "not computed for the trajectory formulation";
     res->model_error = e;
   }
+  *information_start = std::chrono::steady_clock::now();
   return tp.Information();
 }
 
@@ -239,7 +252,10 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
   CalibrationResult res = ResultFor(data, sensors, options);
   res.time_offsets_s.assign(data.radar_ids.size(), 0.0);
   if (options.formulation == Formulation::kTrajectory) {
-    FinishResult(data, RunTrajectory(data, sensors, options, solve, start, start_time_offsets, &res), &res);
+    std::chrono::steady_clock::time_point information_start;
+    FinishResult(data, RunTrajectory(data, sensors, options, solve, start, start_time_offsets, &res, &information_start),
+                 &res);
+    LogInformationSeconds(options, information_start);
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;
   }
@@ -321,7 +337,9 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
   res.fit_data_residuals -= 3L * res.zenith_undecidable_groups;  // pairs: 3 residuals each (groups: at least 3)
   res.fit_eliminated = options.formulation == Formulation::kMl ? 3L * res.multi_radar_groups : 0;
   res.space = ParameterSpace::Free(data.radar_ids, bp.fixed());
+  const auto information_start = std::chrono::steady_clock::now();
   FinishResult(data, ComputeBiasInformation(bp), &res);
+  LogInformationSeconds(options, information_start);
   if (IsAbcm(options.model) && solve && res.multi_radar_groups > 0) {
     res.model_error = ComputeAbcmModelError(bp, start, sensors, res.space, res.posterior);
     const ModelError& e = *res.model_error;
@@ -462,7 +480,10 @@ CalibrationResult EvaluateTrajectoryModel(const CalibrationData& data, const Sen
                                           const std::function<void(TrajectoryProblem*)>& set_trajectories) {
   CHECK(options.formulation == Formulation::kTrajectory);
   CalibrationResult res = ResultFor(data, sensors, options);
-  FinishResult(data, RunTrajectory(data, sensors, options, false, biases, time_offsets, &res, set_trajectories),
+  std::chrono::steady_clock::time_point information_start;
+  FinishResult(data,
+               RunTrajectory(data, sensors, options, false, biases, time_offsets, &res, &information_start,
+                             set_trajectories),
                &res);
   return res;
 }
