@@ -119,7 +119,7 @@ endif()
 
 # libFuzzer targets for the readers (tools/fuzz/*_fuzzer.cc; run them with
 # tools/fuzz.sh). Needs clang: -DCMAKE_CXX_COMPILER=clang++-14. The readers'
-# closure (src/io, src/geodesy) is built again as radreg_fuzz_lib with
+# closure (src/io, src/data, src/geodesy) is built again as radreg_fuzz_lib with
 # -fsanitize=address,undefined,fuzzer-no-link (src/recording too), the fuzzers with
 # -fsanitize=fuzzer,address,undefined; undefined behaviour is fatal. The
 # default (gcc) build is not affected.
@@ -129,7 +129,8 @@ if(RADREG_BUILD_FUZZERS)
     message(FATAL_ERROR "RADREG_BUILD_FUZZERS needs clang: -DCMAKE_CXX_COMPILER=clang++-14")
   endif()
   set(RADREG_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
-  file(GLOB RADREG_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS src/io/*.cc src/geodesy/*.cc src/recording/*.cc)
+  file(GLOB RADREG_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS src/io/*.cc src/data/*.cc src/geodesy/*.cc
+       src/recording/*.cc)
   add_library(radreg_fuzz_lib STATIC ${RADREG_FUZZ_LIB_SOURCES})
   target_include_directories(radreg_fuzz_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}
                              ${GeographicLib_INCLUDE_DIRS} ${FCCP_INCLUDE_DIR})

@@ -21,11 +21,11 @@
 #include "cli/calibrate.h"
 #include "cli/command.h"
 #include "cli/filter.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/plot_columns.h"
 #include "io/plot_log.h"
 #include "io/sensors_io.h"
-#include "report/history.h"
+#include "io/history.h"
 #include "report/report.h"
 #include "sim/simulator.h"
 

@@ -5,15 +5,15 @@
 
 #include <glog/logging.h>
 
-#include "batch/attitude_cache.h"
-#include "batch/fixed_point_acceleration.h"
+#include "batch/reduced/attitude_cache.h"
+#include "batch/reduced/fixed_point_acceleration.h"
 #include "batch/information.h"
-#include "batch/pairwise_linearisation.h"
-#include "batch/ml_normal_equations.h"
-#include "batch/pairwise_normal_equations.h"
-#include "batch/parallel_for.h"
+#include "batch/reduced/pairwise_linearisation.h"
+#include "batch/reduced/ml_normal_equations.h"
+#include "batch/reduced/pairwise_normal_equations.h"
+#include "util/parallel_for.h"
 #include "batch/problem_blocks.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "model/angles.h"
 #include "residuals/analytic_models.h"
 #include "residuals/ml_residual.h"

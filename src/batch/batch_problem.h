@@ -67,7 +67,7 @@
 #include <ceres/normal_prior.h>
 #include <Eigen/Core>
 
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "batch/problem_blocks.h"
 #include "batch/trajectory_options.h"
 #include "data/sensors.h"

@@ -13,12 +13,12 @@
 #include <vector>
 
 #include "batch/batch_problem.h"
-#include "batch/covariance.h"
-#include "batch/goodness_of_fit.h"
+#include "analysis/covariance.h"
+#include "analysis/goodness_of_fit.h"
 #include "batch/model_error.h"
-#include "batch/observability.h"
-#include "batch/parameter_space.h"
-#include "batch/plot_geometry.h"
+#include "analysis/observability.h"
+#include "analysis/parameter_space.h"
+#include "data/plot_geometry.h"
 #include "data/sensors.h"
 
 namespace radreg {

@@ -22,7 +22,7 @@
 #include <string>
 
 #include "batch/batch_problem.h"
-#include "batch/validation.h"
+#include "io/validation.h"
 #include "data/sensors.h"
 
 namespace radreg {

@@ -8,10 +8,10 @@
 #include <Eigen/QR>
 #include <glog/logging.h>
 
-#include "batch/ml_normal_equations.h"
+#include "batch/reduced/ml_normal_equations.h"
 #include "batch/problem_blocks.h"
-#include "batch/pairwise_normal_equations.h"
-#include "batch/parallel_for.h"
+#include "batch/reduced/pairwise_normal_equations.h"
+#include "util/parallel_for.h"
 
 namespace radreg {
 namespace {

@@ -6,10 +6,10 @@
 #include <Eigen/QR>
 
 #include "batch/batch_problem.h"
-#include "batch/covariance.h"
-#include "batch/ml_normal_equations.h"
-#include "batch/pairwise_normal_equations.h"
-#include "batch/parameter_space.h"
+#include "analysis/covariance.h"
+#include "batch/reduced/ml_normal_equations.h"
+#include "batch/reduced/pairwise_normal_equations.h"
+#include "analysis/parameter_space.h"
 #include "model/angles.h"
 #include "model/measurement.h"
 #include "residuals/plot_models.h"

@@ -13,7 +13,7 @@
 
 #include "batch/problem_blocks.h"
 #include "batch/solve_log.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "model/angles.h"
 #include "residuals/plot_models.h"
 

@@ -69,9 +69,9 @@
 
 #include "batch/batch_problem.h"
 #include "batch/information.h"
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "batch/problem_blocks.h"
-#include "batch/trajectory_normal_equations.h"
+#include "batch/reduced/trajectory_normal_equations.h"
 #include "data/sensors.h"
 #include "residuals/trajectory.h"
 #include "residuals/trajectory_residual.h"

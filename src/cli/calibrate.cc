@@ -10,12 +10,12 @@
 #include <glog/logging.h>
 
 #include "batch/formulation_choice.h"
-#include "batch/validation.h"
+#include "io/validation.h"
 #include "cli/command.h"
 #include "cli/common_flags.h"
-#include "cli/output_paths.h"
+#include "io/output_paths.h"
 #include "geodesy/geodesy.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/plot_log.h"
 #include "io/reference_io.h"
 #include "io/sensors_io.h"

@@ -24,7 +24,7 @@
 #include "batch/batch_problem.h"
 #include "batch/calibrate.h"
 #include "batch/formulation_choice.h"
-#include "batch/validation.h"
+#include "io/validation.h"
 #include "data/plot.h"
 #include "data/reference.h"
 #include "data/sensors.h"

@@ -8,7 +8,7 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 
 DECLARE_bool(help);
 DECLARE_bool(helpfull);

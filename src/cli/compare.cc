@@ -7,7 +7,7 @@
 #include "cli/common_flags.h"
 #include "cli/filter.h"
 #include "report/compare.h"
-#include "report/history.h"
+#include "io/history.h"
 
 DEFINE_bool(fail_beyond_sigma, false,
             "Exit 1 when a filter estimate lies beyond 3 batch σ (default: print the flags, exit 0).");

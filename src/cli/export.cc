@@ -9,8 +9,8 @@
 
 #include "cli/command.h"
 #include "cli/common_flags.h"
-#include "cli/output_paths.h"
-#include "io/input_error.h"
+#include "io/output_paths.h"
+#include "util/input_error.h"
 #include "recording/export.h"
 
 DEFINE_string(date, "2026-01-01", "UTC date (YYYY-MM-DD) of run time 0: the ZDA date and the day of the "

@@ -8,13 +8,13 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
-#include "batch/validation.h"
+#include "io/validation.h"
 #include "cli/command.h"
 #include "cli/common_flags.h"
-#include "cli/output_paths.h"
+#include "io/output_paths.h"
 #include "io/plot_log.h"
 #include "io/sensors_io.h"
-#include "report/history.h"
+#include "io/history.h"
 
 DEFINE_string(method, "",
               "filter: abcm-srukf | aam-srukf | aam-kf | abcm-kf | obem-kf (the paper's Table 1; required).");

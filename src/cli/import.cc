@@ -10,8 +10,8 @@
 
 #include "cli/command.h"
 #include "cli/common_flags.h"
-#include "cli/output_paths.h"
-#include "io/input_error.h"
+#include "io/output_paths.h"
+#include "util/input_error.h"
 #include "recording/import.h"
 
 DEFINE_string(asterix, "", "Captures (pcap or pcapng, comma-separated) of ASTERIX CAT048/CAT021 over UDP.");

@@ -21,10 +21,10 @@
 
 #include "cli/command.h"
 #include "cli/common_flags.h"
-#include "cli/output_paths.h"
+#include "io/output_paths.h"
 #include "io/atomic_file.h"
 #include "io/json_util.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/sensors_io.h"
 #include "montecarlo/montecarlo.h"
 

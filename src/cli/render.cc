@@ -8,10 +8,10 @@
 
 #include <gflags/gflags.h>
 
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "cli/command.h"
 #include "cli/common_flags.h"
-#include "cli/output_paths.h"
+#include "io/output_paths.h"
 #include "io/plot_log.h"
 #include "io/sensors_io.h"
 #include "report/html_report.h"

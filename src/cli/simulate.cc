@@ -12,7 +12,7 @@
 
 #include "cli/command.h"
 #include "cli/common_flags.h"
-#include "cli/output_paths.h"
+#include "io/output_paths.h"
 #include "io/sensors_io.h"
 #include "model/angles.h"
 

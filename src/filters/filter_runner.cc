@@ -13,7 +13,7 @@
 
 #include "batch/solve_log.h"
 #include "filters/kalman.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "model/angles.h"
 
 namespace radreg {

@@ -32,11 +32,11 @@
 
 #include <Eigen/Core>
 
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "data/sensors.h"
 #include "filters/registration_models.h"
 #include "filters/srukf.h"
-#include "report/history.h"
+#include "io/history.h"
 
 namespace radreg {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "model/angles.h"
 
 namespace radreg {

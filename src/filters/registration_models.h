@@ -64,8 +64,8 @@
 #include <Eigen/Core>
 
 #include "batch/batch_problem.h"
-#include "batch/plot_geometry.h"
-#include "batch/zenith_branch.h"
+#include "data/plot_geometry.h"
+#include "residuals/zenith_branch.h"
 #include "data/sensors.h"
 #include "model/bias.h"
 #include "residuals/pairwise_residual.h"

@@ -11,7 +11,7 @@
 #include <fstream>
 #include <system_error>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 
 namespace radreg {
 namespace {

@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "io/atomic_file.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "model/angles.h"
 
 namespace radreg {

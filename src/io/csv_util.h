@@ -25,7 +25,7 @@
 #include <string_view>
 #include <vector>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 
 namespace radreg {
 

@@ -6,7 +6,7 @@
 #include "io/atomic_file.h"
 #include "io/csv_util.h"
 #include "io/huge_pages.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/plot_row.h"
 
 namespace radreg {

@@ -8,7 +8,7 @@
 
 #include "io/atomic_file.h"
 #include "io/csv_util.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 
 namespace radreg {
 namespace {

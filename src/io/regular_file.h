@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <string>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 
 namespace radreg {
 

@@ -42,7 +42,7 @@
 
 #include "io/atomic_file.h"
 #include "io/csv_util.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/json_util.h"
 #include "model/angles.h"
 #include "model/bias.h"

@@ -14,7 +14,7 @@
 #include "data/reference.h"
 #include "geodesy/geodesy.h"
 #include "io/atomic_file.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/plot_log.h"
 #include "io/reference_io.h"
 #include "model/angles.h"

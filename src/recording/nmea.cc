@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/regular_file.h"
 
 namespace radreg {

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "io/atomic_file.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/regular_file.h"
 
 namespace radreg {

@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/json_util.h"
 
 namespace radreg {

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "report/history.h"
+#include "io/history.h"
 
 namespace radreg {
 

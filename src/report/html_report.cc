@@ -22,7 +22,7 @@
 
 #include "geodesy/geodesy.h"
 #include "io/atomic_file.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/json_util.h"
 #include "batch/calibrate.h"
 #include "residuals/ml_residual.h"

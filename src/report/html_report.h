@@ -26,7 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include "batch/batch_problem.h"
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "data/plot.h"
 #include "data/sensors.h"
 #include "model/bias.h"

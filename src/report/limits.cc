@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "batch/parameter_space.h"
+#include "analysis/parameter_space.h"
 #include "io/csv_util.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/json_util.h"
 #include "model/bias.h"
 

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "batch/calibrate.h"
-#include "batch/validation.h"
+#include "io/validation.h"
 #include "data/plot.h"
 #include "data/truth.h"
 #include "report/limits.h"

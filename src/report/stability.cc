@@ -9,7 +9,7 @@
 #include <glog/logging.h>
 
 #include "io/atomic_file.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 
 namespace radreg {
 

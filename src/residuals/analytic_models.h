@@ -45,7 +45,7 @@
 #include <ceres/jet.h>
 #include <Eigen/Core>
 
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "model/measurement.h"
 #include "residuals/attitude_rotation.h"
 #include "residuals/plot_models.h"

@@ -15,7 +15,7 @@
 
 #include <ceres/autodiff_cost_function.h>
 
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "model/angles.h"
 #include "model/direction.h"
 #include "residuals/plot_models.h"

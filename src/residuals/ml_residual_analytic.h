@@ -22,7 +22,7 @@
 #include <ceres/sized_cost_function.h>
 #include <Eigen/Core>
 
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "residuals/analytic_models.h"
 #include "residuals/attitude_rotation.h"
 #include "residuals/ml_residual.h"

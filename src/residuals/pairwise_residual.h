@@ -24,7 +24,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "residuals/plot_models.h"
 
 namespace radreg {

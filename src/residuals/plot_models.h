@@ -13,7 +13,7 @@
 #ifndef RADREG_RESIDUALS_PLOT_MODELS_H_
 #define RADREG_RESIDUALS_PLOT_MODELS_H_
 
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "model/measurement.h"
 
 namespace radreg {

@@ -40,7 +40,7 @@
 #include <ceres/cost_function.h>
 #include <Eigen/Core>
 
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "batch/trajectory_options.h"
 #include "model/angles.h"
 #include "model/direction.h"

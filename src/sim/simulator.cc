@@ -9,7 +9,7 @@
 
 #include "geodesy/geodesy.h"
 #include "io/atomic_file.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/plot_log.h"
 #include "io/reference_io.h"
 #include "io/sensors_io.h"

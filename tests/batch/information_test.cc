@@ -31,8 +31,8 @@
 
 #include "batch/calibrate.h"
 #include "batch/information.h"
-#include "batch/ml_normal_equations.h"
-#include "batch/pairwise_normal_equations.h"
+#include "batch/reduced/ml_normal_equations.h"
+#include "batch/reduced/pairwise_normal_equations.h"
 #include "io/sensors_io.h"
 #include "model/angles.h"
 #include "sim/simulator.h"

@@ -30,7 +30,7 @@
 #include "batch/batch_problem.h"
 #include "batch/calibrate.h"
 #include "batch/information.h"
-#include "batch/pairwise_linearisation.h"
+#include "batch/reduced/pairwise_linearisation.h"
 #include "io/sensors_io.h"
 #include "model/angles.h"
 #include "sim/simulator.h"

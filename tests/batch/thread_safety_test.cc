@@ -19,9 +19,9 @@
 #include <gtest/gtest.h>
 
 #include "batch/calibrate.h"
-#include "batch/ml_normal_equations.h"
-#include "batch/pairwise_normal_equations.h"
-#include "batch/trajectory_normal_equations.h"
+#include "batch/reduced/ml_normal_equations.h"
+#include "batch/reduced/pairwise_normal_equations.h"
+#include "batch/reduced/trajectory_normal_equations.h"
 #include "batch/trajectory_problem.h"
 #include "io/sensors_io.h"
 #include "model/angles.h"

@@ -10,7 +10,7 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
-#include "batch/band_cholesky.h"
+#include "batch/reduced/band_cholesky.h"
 #include "batch/calibrate.h"
 #include "batch/trajectory_problem.h"
 #include "batch/trajectory_test_support.h"

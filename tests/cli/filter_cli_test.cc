@@ -7,7 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "report/history.h"
+#include "io/history.h"
 #include "support/test_support.h"
 
 namespace radreg {

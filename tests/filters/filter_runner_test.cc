@@ -38,7 +38,7 @@
 #include <nlohmann/json.hpp>
 
 #include "batch/calibrate.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/sensors_io.h"
 #include "model/angles.h"
 #include "report/report.h"

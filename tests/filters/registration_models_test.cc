@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/sensors_io.h"
 #include "model/angles.h"
 #include "sim/simulator.h"

@@ -18,7 +18,7 @@
 
 #include <gtest/gtest.h>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "support/test_support.h"
 
 namespace radreg {

@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/json_util.h"
 #include "io/sensors_io.h"
 #include "io/truth_io.h"

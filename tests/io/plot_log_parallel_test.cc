@@ -25,7 +25,7 @@
 #include <gtest/gtest.h>
 
 #include "io/csv_util.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/plot_log.h"
 #include "model/angles.h"
 #include "support/test_support.h"

@@ -7,7 +7,7 @@
 #include <random>
 #include <sstream>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/sensors_io.h"
 #include "recording/asterix.h"
 #include "recording/export.h"

@@ -9,7 +9,7 @@
 #include <string>
 #include <utility>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 
 namespace radreg {
 namespace {

@@ -10,7 +10,7 @@
 
 #include <functional>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 
 namespace radreg {
 namespace {

@@ -8,7 +8,7 @@
 
 #include "batch/calibrate.h"
 #include "filters/filter_runner.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/sensors_io.h"
 #include "report/report.h"
 #include "sim/simulator.h"

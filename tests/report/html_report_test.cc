@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "batch/calibrate.h"
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "io/plot_log.h"
 #include "io/sensors_io.h"
 #include "sim/simulator.h"

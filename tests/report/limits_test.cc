@@ -7,7 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "support/test_support.h"
 
 namespace radreg {

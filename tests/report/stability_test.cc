@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include "batch/calibrate.h"
-#include "batch/plot_geometry.h"
-#include "batch/validation.h"
-#include "io/input_error.h"
+#include "data/plot_geometry.h"
+#include "io/validation.h"
+#include "util/input_error.h"
 #include "io/sensors_io.h"
 #include "sim/simulator.h"
 #include "support/test_support.h"

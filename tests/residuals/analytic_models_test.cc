@@ -17,11 +17,11 @@
 #include <gtest/gtest.h>
 
 #include "support/plot_scene.h"
-#include "batch/ml_normal_equations.h"
-#include "batch/normal_equations.h"
-#include "batch/pairwise_linearisation.h"
-#include "batch/pairwise_normal_equations.h"
-#include "batch/plot_geometry.h"
+#include "batch/reduced/ml_normal_equations.h"
+#include "batch/reduced/normal_equations.h"
+#include "batch/reduced/pairwise_linearisation.h"
+#include "batch/reduced/pairwise_normal_equations.h"
+#include "data/plot_geometry.h"
 #include "geodesy/geodesy.h"
 #include "io/sensors_io.h"
 #include "model/angles.h"

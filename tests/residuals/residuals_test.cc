@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "support/plot_scene.h"
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "geodesy/geodesy.h"
 #include "model/angles.h"
 #include "residuals/ml_residual.h"

@@ -25,7 +25,7 @@
 
 #include "cli/simulate.h"
 #include "geodesy/geodesy.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/plot_log.h"
 #include "io/reference_io.h"
 #include "io/sensors_io.h"

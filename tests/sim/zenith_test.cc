@@ -10,7 +10,7 @@
 
 #include "batch/batch_problem.h"
 #include "batch/calibrate.h"
-#include "batch/covariance.h"
+#include "analysis/covariance.h"
 #include "batch/information.h"
 #include "io/plot_log.h"
 #include "io/sensors_io.h"

@@ -7,7 +7,7 @@
 
 #include <Eigen/Core>
 
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "geodesy/geodesy.h"
 #include "model/angles.h"
 #include "model/measurement.h"

@@ -16,7 +16,7 @@
 
 #include <gtest/gtest.h>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 
 namespace radreg::testing {
 

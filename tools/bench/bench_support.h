@@ -27,7 +27,7 @@
 #include <benchmark/benchmark.h>
 #include <glog/logging.h>
 
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "data/problem.h"
 #include "io/sensors_io.h"
 #include "montecarlo/montecarlo.h"

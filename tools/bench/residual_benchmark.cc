@@ -20,9 +20,9 @@
 #include <benchmark/benchmark.h>
 #include <glog/logging.h>
 
-#include "batch/attitude_cache.h"
-#include "batch/ml_normal_equations.h"
-#include "batch/pairwise_normal_equations.h"
+#include "batch/reduced/attitude_cache.h"
+#include "batch/reduced/ml_normal_equations.h"
+#include "batch/reduced/pairwise_normal_equations.h"
 #include "bench_support.h"
 #include "residuals/ml_residual.h"
 #include "residuals/ml_residual_analytic.h"

@@ -29,7 +29,7 @@
 
 #include <glog/logging.h>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 
 namespace radreg::fuzz {
 

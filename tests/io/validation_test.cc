@@ -1,6 +1,6 @@
 // Tests of batch/validation: every semantic check of a plot log against a
 // sensors file, with the message it gives, and the counts of a good log.
-#include "batch/validation.h"
+#include "io/validation.h"
 
 #include <cmath>
 #include <initializer_list>
@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/plot_log.h"
 #include "io/sensors_io.h"
 #include "support/test_support.h"

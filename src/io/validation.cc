@@ -1,5 +1,5 @@
 // Semantic checks of a plot log against a sensors file (batch/validation.h).
-#include "batch/validation.h"
+#include "io/validation.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,10 +10,10 @@
 #include <Eigen/Core>
 #include <glog/logging.h>
 
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "geodesy/geodesy.h"
 #include "io/atomic_file.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "io/plot_where.h"
 
 namespace radreg {

@@ -1,4 +1,4 @@
-#include "batch/pairwise_normal_equations.h"
+#include "batch/reduced/pairwise_normal_equations.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,8 +8,8 @@
 
 #include <glog/logging.h>
 
-#include "batch/pairwise_linearisation.h"
-#include "batch/parallel_for.h"
+#include "batch/reduced/pairwise_linearisation.h"
+#include "util/parallel_for.h"
 #include "residuals/analytic_models.h"
 #include "residuals/pairwise_residual_analytic.h"
 

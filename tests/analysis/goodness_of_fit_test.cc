@@ -12,7 +12,7 @@
 //    noise sigmas are half the true ones (normalised ≈ 4); sigmas twice
 //    the true ones (≈ 1/4) warn the other way;
 //  - a robust loss is not checked (its cost is not a sum of squares).
-#include "batch/goodness_of_fit.h"
+#include "analysis/goodness_of_fit.h"
 
 #include <cmath>
 #include <string>

@@ -63,8 +63,8 @@
 #include <Eigen/Core>
 
 #include "batch/batch_problem.h"
-#include "batch/normal_equations.h"
-#include "batch/plot_geometry.h"
+#include "batch/reduced/normal_equations.h"
+#include "data/plot_geometry.h"
 #include "batch/trajectory_options.h"
 #include "residuals/trajectory.h"
 #include "residuals/trajectory_residual.h"

@@ -1,6 +1,6 @@
 // cli/output_paths: an output that is an input or another output is
 // refused, whatever the spelling of the path.
-#include "cli/output_paths.h"
+#include "io/output_paths.h"
 
 #include <filesystem>
 #include <random>

@@ -6,7 +6,7 @@
 //    arithmetic; 12 allowed);
 //  - with one iterate it is the plain step;
 //  - near the fixed point (residuals at rounding) it does not leave it.
-#include "batch/fixed_point_acceleration.h"
+#include "batch/reduced/fixed_point_acceleration.h"
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>

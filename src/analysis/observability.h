@@ -27,7 +27,7 @@
 
 #include <Eigen/Core>
 
-#include "batch/parameter_space.h"
+#include "analysis/parameter_space.h"
 
 namespace radreg {
 

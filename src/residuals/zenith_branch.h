@@ -29,7 +29,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "model/bias.h"
 #include "model/direction.h"
 

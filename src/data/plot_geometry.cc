@@ -1,4 +1,4 @@
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 
 #include <algorithm>
 #include <numeric>
@@ -6,7 +6,7 @@
 #include <glog/logging.h>
 
 #include "geodesy/geodesy.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 
 namespace radreg {
 

@@ -61,8 +61,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
-#include "batch/plot_geometry.h"
-#include "batch/zenith_branch.h"
+#include "data/plot_geometry.h"
+#include "residuals/zenith_branch.h"
 #include "model/measurement.h"
 #include "model/polar.h"
 #include "residuals/analytic_models.h"

@@ -48,9 +48,9 @@
 #include <Eigen/Core>
 
 #include "batch/batch_problem.h"
-#include "batch/bulk_allocator.h"
-#include "batch/normal_equations.h"
-#include "batch/plot_geometry.h"
+#include "util/bulk_allocator.h"
+#include "batch/reduced/normal_equations.h"
+#include "data/plot_geometry.h"
 #include "residuals/analytic_models.h"
 
 namespace radreg {

@@ -1,11 +1,11 @@
-#include "batch/observability.h"
+#include "analysis/observability.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
-#include "batch/covariance.h"
+#include "analysis/covariance.h"
 #include "model/angles.h"
 
 namespace radreg {

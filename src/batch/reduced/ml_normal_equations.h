@@ -52,9 +52,9 @@
 #include <Eigen/Core>
 
 #include "batch/batch_problem.h"
-#include "batch/inner_gauss_newton.h"
-#include "batch/normal_equations.h"
-#include "batch/plot_geometry.h"
+#include "batch/reduced/inner_gauss_newton.h"
+#include "batch/reduced/normal_equations.h"
+#include "data/plot_geometry.h"
 
 namespace radreg {
 

@@ -1,4 +1,4 @@
-#include "batch/trajectory_normal_equations.h"
+#include "batch/reduced/trajectory_normal_equations.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +7,9 @@
 #include <Eigen/QR>
 #include <glog/logging.h>
 
-#include "batch/band_cholesky.h"
-#include "batch/inner_gauss_newton.h"
-#include "batch/parallel_for.h"
+#include "batch/reduced/band_cholesky.h"
+#include "batch/reduced/inner_gauss_newton.h"
+#include "util/parallel_for.h"
 #include "residuals/plot_models.h"
 
 namespace radreg {

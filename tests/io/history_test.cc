@@ -1,10 +1,10 @@
 // The filter history CSV (SPEC §5.6): exact round trip and strict reading.
-#include "report/history.h"
+#include "io/history.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "support/test_support.h"
 
 namespace radreg {

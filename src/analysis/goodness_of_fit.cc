@@ -1,4 +1,4 @@
-#include "batch/goodness_of_fit.h"
+#include "analysis/goodness_of_fit.h"
 
 #include <cmath>
 #include <cstdio>

@@ -13,7 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "batch/calibrate.h"
-#include "batch/zenith_branch.h"
+#include "residuals/zenith_branch.h"
 #include "filters/filter_runner.h"
 #include "io/plot_log.h"
 #include "io/sensors_io.h"

@@ -1,4 +1,4 @@
-#include "batch/ml_normal_equations.h"
+#include "batch/reduced/ml_normal_equations.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 #include <Eigen/QR>
 #include <glog/logging.h>
 
-#include "batch/parallel_for.h"
-#include "batch/zenith_branch.h"
+#include "util/parallel_for.h"
+#include "residuals/zenith_branch.h"
 #include "residuals/analytic_models.h"
 #include "residuals/attitude_rotation.h"
 #include "model/direction.h"

@@ -1,4 +1,4 @@
-#include "cli/output_paths.h"
+#include "io/output_paths.h"
 
 #include <initializer_list>
 

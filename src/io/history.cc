@@ -1,4 +1,4 @@
-#include "report/history.h"
+#include "io/history.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include "io/atomic_file.h"
 #include "io/csv_util.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 
 namespace radreg {
 

@@ -1,13 +1,13 @@
 // The observability analysis on information matrices whose null space and
 // weak directions are known by construction.
-#include "batch/observability.h"
+#include "analysis/observability.h"
 
 #include <cmath>
 
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
-#include "batch/covariance.h"
+#include "analysis/covariance.h"
 #include "model/angles.h"
 
 namespace radreg {

@@ -1,4 +1,4 @@
-#include "batch/covariance.h"
+#include "analysis/covariance.h"
 
 #include <cmath>
 

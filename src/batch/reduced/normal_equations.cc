@@ -1,4 +1,4 @@
-#include "batch/normal_equations.h"
+#include "batch/reduced/normal_equations.h"
 
 #include <algorithm>
 #include <cmath>
