@@ -15,8 +15,8 @@
 // space is below kDeterminacyTolerance: moving along a null direction by one
 // scaled unit changes it by less than 1e-3 of its scaled norm (second-order
 // couplings of the rotation model at large attitude biases stay determined).
-#ifndef RADREG_BATCH_COVARIANCE_H_
-#define RADREG_BATCH_COVARIANCE_H_
+#ifndef RADREG_ANALYSIS_COVARIANCE_H_
+#define RADREG_ANALYSIS_COVARIANCE_H_
 
 #include <optional>
 
@@ -59,4 +59,4 @@ class PosteriorCovariance {
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_COVARIANCE_H_
+#endif  // RADREG_ANALYSIS_COVARIANCE_H_

@@ -45,8 +45,8 @@
 // — in the null dimension — or held at the mean of the prior means, where
 // its prior residual is 0 and adds nothing either).
 // With a robust loss the cost is not a sum of squares: no check.
-#ifndef RADREG_BATCH_GOODNESS_OF_FIT_H_
-#define RADREG_BATCH_GOODNESS_OF_FIT_H_
+#ifndef RADREG_ANALYSIS_GOODNESS_OF_FIT_H_
+#define RADREG_ANALYSIS_GOODNESS_OF_FIT_H_
 
 #include <optional>
 #include <string>
@@ -78,4 +78,4 @@ std::optional<std::string> FitWarning(const GoodnessOfFit& fit);
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_GOODNESS_OF_FIT_H_
+#endif  // RADREG_ANALYSIS_GOODNESS_OF_FIT_H_

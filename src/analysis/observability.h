@@ -1,6 +1,6 @@
 // Observability of the biases from the data alone: the information matrix
 // of the data residuals at a point (target blocks eliminated, no prior),
-// Jacobi-scaled (batch/covariance.h: H_s = D H D, D = diag(H)^-1/2) so that
+// Jacobi-scaled (analysis/covariance.h: H_s = D H D, D = diag(H)^-1/2) so that
 // nothing depends on units. The singular values reported are those of the
 // scaled, whitened Jacobian: σ_k = sqrt(λ_k(H_s)), descending.
 //
@@ -18,8 +18,8 @@
 // trades exactly against another (azimuth vs yaw), a rigid rotation common
 // to all radars (and its axis against the baseline), a range-scale trade of
 // range offset, gain and elevation, a parameter the data do not touch.
-#ifndef RADREG_BATCH_OBSERVABILITY_H_
-#define RADREG_BATCH_OBSERVABILITY_H_
+#ifndef RADREG_ANALYSIS_OBSERVABILITY_H_
+#define RADREG_ANALYSIS_OBSERVABILITY_H_
 
 #include <string>
 #include <utility>
@@ -69,4 +69,4 @@ Observability AnalyzeObservability(const Eigen::MatrixXd& data_information,
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_OBSERVABILITY_H_
+#endif  // RADREG_ANALYSIS_OBSERVABILITY_H_

@@ -4,8 +4,8 @@
 // "bias" kTimeOffset = kNumBiases of its radar, listed after the radar's
 // seven, at global index kNumBiases * R + r (R radars: after every bias
 // block), seconds in files and inside.
-#ifndef RADREG_BATCH_PARAMETER_SPACE_H_
-#define RADREG_BATCH_PARAMETER_SPACE_H_
+#ifndef RADREG_ANALYSIS_PARAMETER_SPACE_H_
+#define RADREG_ANALYSIS_PARAMETER_SPACE_H_
 
 #include <array>
 #include <string>
@@ -74,4 +74,4 @@ struct ParameterSpace {
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_PARAMETER_SPACE_H_
+#endif  // RADREG_ANALYSIS_PARAMETER_SPACE_H_

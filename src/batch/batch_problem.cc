@@ -194,7 +194,7 @@ void BatchProblem::AddMl() {
 
   if (!options_.reference_autodiff && !loss_) {
     // The fast path without a loss: one cost function, targets inside
-    // (batch/ml_normal_equations.h).
+    // (batch/reduced/ml_normal_equations.h).
     if (blocks == 0) return;
     auto* reduced = new MlNormalEquations(data_, options_.model, options_.threads);
     reduced->Reserve(blocks, static_cast<long>(members.size()));
@@ -311,7 +311,7 @@ void BatchProblem::AddPairwiseFast() {
   };
 
   if (!loss_) {
-    // Every pair in one cost function (batch/pairwise_normal_equations.h).
+    // Every pair in one cost function (batch/reduced/pairwise_normal_equations.h).
     if (spans.empty()) return;
     auto* all = new PairwiseNormalEquations(data_, options_.model, options_.threads, fused);
     std::vector<std::pair<int, int>> pairs;

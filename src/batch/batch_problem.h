@@ -6,7 +6,7 @@
 //              by at least two radars; a group seen by one radar only adds
 //              no information about the biases (its 3 residuals fit its 3
 //              position unknowns exactly) and is counted, not added.
-//   pairwise:  fused geometry (the default, batch/pairwise_linearisation.h):
+//   pairwise:  fused geometry (the default, batch/reduced/pairwise_linearisation.h):
 //              one linear model per group (LinearisedPairwiseResidual, or all
 //              of them inside PairwiseNormalEquations), re-linearised at
 //              each outer iteration of Solve() to the fixed point; measured
@@ -29,19 +29,19 @@
 //    once per evaluation point. Without a robust loss every data residual
 //    goes into ONE cost function over the bias blocks that accumulates
 //    JᵀJ, Jᵀr and |r|² in parallel and hands Ceres the compressed
-//    equivalent (batch/normal_equations.h; DENSE_NORMAL_CHOLESKY on 7 N_radar
+//    equivalent (batch/reduced/normal_equations.h; DENSE_NORMAL_CHOLESKY on 7 N_radar
 //    parameters):
-//      pairwise  batch/pairwise_normal_equations.h: the same LM iterations
+//      pairwise  batch/reduced/pairwise_normal_equations.h: the same LM iterations
 //                as one block per pair, without the 3 N_pairs x 7 N_radar
 //                Jacobian;
-//      ML        batch/ml_normal_equations.h: the target positions solved for
+//      ML        batch/reduced/ml_normal_equations.h: the target positions solved for
 //                inside each evaluation (variable projection), LM started
 //                near Gauss-Newton; the same minimum in far fewer iterations
 //                than the joint problem, and no Schur solver.
 //    With a robust loss (which does not compress): one MlAnalyticResidual
 //    per plot (DENSE_SCHUR, target blocks eliminated, as the reference) or
 //    PairwiseAnalyticResidual per pair, sharing T_p2ENU through an
-//    EvaluationCallback (batch/attitude_cache.h).
+//    EvaluationCallback (batch/reduced/attitude_cache.h).
 //  - the reference: one auto-differentiated functor per plot (ML) or pair
 //    (residuals/ml_residual.h, pairwise_residual.h), each holding copies
 //    of its plots, everything recomputed per plot, DENSE_SCHUR (ML) or
@@ -99,7 +99,7 @@ const char* LossName(LossKind l);
 LossKind ParseLoss(const std::string& s);
 
 // Where the pairwise formulation evaluates each pair's (group's) weights
-// W and Jacobian ∂d/∂β (batch/pairwise_linearisation.h, docs/pairwise.md):
+// W and Jacobian ∂d/∂β (batch/reduced/pairwise_linearisation.h, docs/pairwise.md):
 //   kFused     at the noise-free measurement of the minimum-variance fused
 //              target under the current biases, re-evaluated at every outer
 //              iteration to the fixed point (consistent; the default);
@@ -115,7 +115,7 @@ PairwiseGeometry ParsePairwiseGeometry(const std::string& s);  // throws InputEr
 // the prior), is below kPairwiseFixedPointTolerance² (a step of 1e-8 σ);
 // a problem that does not get there in kMaxPairwiseOuterIterations is
 // reported as not converged.
-// The iteration is Anderson-accelerated (batch/fixed_point_acceleration.h:
+// The iteration is Anderson-accelerated (batch/reduced/fixed_point_acceleration.h:
 // the same fixed point in about half the re-linearisations) with the last
 // kPairwiseAccelerationMemory differences, unless
 // BatchOptions::pairwise_accelerate is false (the plain iteration).
@@ -229,7 +229,7 @@ class BatchProblem {
   int plots_excluded_abcm() const { return plots_excluded_abcm_; }
   // Pairwise: the groups (pairs included) left out at the last
   // linearisation or evaluation because the zenith branch of a plot could
-  // not be decided (batch/zenith_branch.h). 0 for the other formulations
+  // not be decided (residuals/zenith_branch.h). 0 for the other formulations
   // (the ML residual compares directions: nothing to decide).
   int zenith_undecidable_groups() const;
   int single_radar_groups() const { return single_radar_groups_; }

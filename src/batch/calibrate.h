@@ -1,7 +1,7 @@
 // The batch calibrator's one entry point: builds the Ceres problem
 // (batch/batch_problem.h), optionally solves it, and evaluates at the
 // result the information (batch/information.h), the posterior covariance
-// (batch/covariance.h), the data-only observability (batch/observability.h)
+// (analysis/covariance.h), the data-only observability (analysis/observability.h)
 // and the data coverage of each radar. Writing reports is report/'s job.
 #ifndef RADREG_BATCH_CALIBRATE_H_
 #define RADREG_BATCH_CALIBRATE_H_
@@ -88,7 +88,7 @@ struct CalibrationResult {
   double seconds = 0.0;
   int plots_total = 0, plots_used = 0, multi_radar_groups = 0, single_radar_groups = 0;
   int plots_excluded_abcm = 0;            // near the zenith, ABCM only
-  int zenith_undecidable_groups = 0;      // pairwise: left out at the zenith (batch/zenith_branch.h)
+  int zenith_undecidable_groups = 0;      // pairwise: left out at the zenith (residuals/zenith_branch.h)
   std::vector<DownWeighted> down_weighted;  // robust loss only, worst first
   std::vector<std::string> sensors_without_plots;
 
@@ -104,7 +104,7 @@ struct CalibrationResult {
   std::vector<DeterminedBy> determined_by;  // per free parameter
   std::vector<RadarCoverage> coverage;
   std::vector<std::string> warnings;
-  // SPEC §5.4 goodness_of_fit (batch/goodness_of_fit.h: the counts). The
+  // SPEC §5.4 goodness_of_fit (analysis/goodness_of_fit.h: the counts). The
   // formulation's residuals and eliminated target parameters, filled with
   // the problem; prior residuals and free parameters added by the result.
   long fit_data_residuals = 0, fit_eliminated = 0;

@@ -122,7 +122,7 @@ class TrajectoryProblem {
 
   ceres::Problem& problem() { return *problem_; }
   // True when the trajectories are eliminated inside one cost function
-  // (batch/trajectory_normal_equations.h: the default); false for the joint
+  // (batch/reduced/trajectory_normal_equations.h: the default); false for the joint
   // problem Ceres' Schur solver eliminates (BatchOptions::reference_autodiff).
   // Both have the same minimum and information.
   bool fast_path() const { return fast_ != nullptr; }

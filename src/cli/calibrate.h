@@ -103,7 +103,7 @@ struct CalibrationRun {
 
 // The calibration of plots and sensors already in memory (read by
 // ReadPlotLog/ReadSensors, or built from columns: io/plot_columns.h):
-// validation (batch/validation.h), the formulation's choice, the truth,
+// validation (io/validation.h), the formulation's choice, the truth,
 // limits and reference read from options' paths, the solve, the stability
 // windows, the report. options.plots_path and sensors_path name the inputs
 // in messages and in the report. InputError / UsageError as the command's.

@@ -3,8 +3,8 @@
 // load (radar ECEF, T(L, λ), the ABCM's measured point), and the grouping
 // of plots into simultaneous looks at one target (SPEC §5.1: same target,
 // same time_s within 1 ms).
-#ifndef RADREG_BATCH_PLOT_GEOMETRY_H_
-#define RADREG_BATCH_PLOT_GEOMETRY_H_
+#ifndef RADREG_DATA_PLOT_GEOMETRY_H_
+#define RADREG_DATA_PLOT_GEOMETRY_H_
 
 #include <string>
 #include <vector>
@@ -63,4 +63,4 @@ CalibrationData PrepareCalibrationData(const PlotLog& log, const Sensors& sensor
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_PLOT_GEOMETRY_H_
+#endif  // RADREG_DATA_PLOT_GEOMETRY_H_

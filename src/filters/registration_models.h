@@ -195,7 +195,7 @@ class ScanMeasurement {
   ScanMeasurement FusedGeometry(const std::vector<BiasVector>& blocks) const;
 
   // The plots near the zenith on their branch at the blocks
-  // (batch/zenith_branch.h): a plot whose report can be the target or its
+  // (residuals/zenith_branch.h): a plot whose report can be the target or its
   // mirror image across the zenith is read as the raw measurement whose
   // inversion is nearer the target the group's other plots imply (the
   // predicted target), an undecidable group is left out and counted in

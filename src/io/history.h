@@ -17,8 +17,8 @@
 // non-number or non-finite value, a negative std, a parameter that is not
 // an identifier, one parameter twice in one scan, one scan with two times,
 // and a file without rows.
-#ifndef RADREG_REPORT_HISTORY_H_
-#define RADREG_REPORT_HISTORY_H_
+#ifndef RADREG_IO_HISTORY_H_
+#define RADREG_IO_HISTORY_H_
 
 #include <optional>
 #include <ostream>
@@ -52,4 +52,4 @@ std::vector<HistoryRow> FinalScanRows(const History& history);
 
 }  // namespace radreg
 
-#endif  // RADREG_REPORT_HISTORY_H_
+#endif  // RADREG_IO_HISTORY_H_

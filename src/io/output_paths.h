@@ -6,8 +6,8 @@
 // an input's or another output's is a UsageError naming both flags, so no
 // input is ever overwritten and nothing is written. "-" (stdout) and empty
 // paths (not given) are not files.
-#ifndef RADREG_CLI_OUTPUT_PATHS_H_
-#define RADREG_CLI_OUTPUT_PATHS_H_
+#ifndef RADREG_IO_OUTPUT_PATHS_H_
+#define RADREG_IO_OUTPUT_PATHS_H_
 
 #include <string>
 #include <vector>
@@ -37,4 +37,4 @@ std::vector<NamedPath> SummaryOutputs(const std::string& dir);
 
 }  // namespace radreg
 
-#endif  // RADREG_CLI_OUTPUT_PATHS_H_
+#endif  // RADREG_IO_OUTPUT_PATHS_H_

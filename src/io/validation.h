@@ -26,15 +26,15 @@
 //     kSameInstantPositionToleranceM of each other (names both lines, the
 //     distance and the speed);
 //  6. at least one (target, instant) is seen by two or more radars, with
-//     instants grouped exactly as batch/plot_geometry does (sort by
+//     instants grouped exactly as data/plot_geometry does (sort by
 //     target and time_s, a group holds the stamps within 1 ms of its
 //     first) — otherwise there is no registration equation at all. With
 //     require_simultaneous = false (a formulation that models each target's
 //     trajectory in time, so that plots of different radars at different
 //     times constrain the same target) it is enough that one target is
 //     seen by two radars at any times.
-#ifndef RADREG_BATCH_VALIDATION_H_
-#define RADREG_BATCH_VALIDATION_H_
+#ifndef RADREG_IO_VALIDATION_H_
+#define RADREG_IO_VALIDATION_H_
 
 #include <map>
 #include <string>
@@ -60,7 +60,7 @@ struct ValidationReport {
   int radars = 0;   // radars with plots
   int targets = 0;  // targets with plots
   std::map<std::string, long> plots_per_radar;  // radar id -> its plots
-  // (target, instant) groups, as batch/plot_geometry forms them:
+  // (target, instant) groups, as data/plot_geometry forms them:
   long groups = 0;               // all of them
   long simultaneous_groups = 0;  // seen by two or more radars: the usable ones
   long plots_unpaired = 0;       // plots in groups seen by one radar only
@@ -96,4 +96,4 @@ void RequireSimultaneous(const std::string& plots_file, ValidationReport* report
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_VALIDATION_H_
+#endif  // RADREG_IO_VALIDATION_H_

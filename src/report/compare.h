@@ -3,7 +3,7 @@
 //
 // Inputs: any report of the shape of SPEC §5.4 ("estimates" and optionally
 // "derived", each {name: {"value": v, "std": s | null}}; other keys are
-// ignored) and any history of the shape of SPEC §5.6 (report/history.h),
+// ignored) and any history of the shape of SPEC §5.6 (io/history.h),
 // of which the last scan is taken. Per parameter, in the report's order and
 // then the history's:
 //

@@ -23,7 +23,7 @@ struct ReportContext {
   std::string plots_path;
   std::string sensors_path;
   std::optional<Truth> truth;  // --truth / --at
-  std::optional<ValidationReport> data_checks;  // batch/validation.h, when run
+  std::optional<ValidationReport> data_checks;  // io/validation.h, when run
   // Why the result's formulation (SPEC §5.4 formulation_reason;
   // batch/formulation_choice.h); empty: "given by the caller".
   std::string formulation_reason;

@@ -24,7 +24,7 @@
 namespace radreg {
 
 // e from the prediction (shared with the analytic functor,
-// ml_residual_analytic.h, and batch/ml_normal_equations.h); Plot has
+// ml_residual_analytic.h, and batch/reduced/ml_normal_equations.h); Plot has
 // PlotGeometry's measured and sigma.
 template <typename T, class Plot>
 void MlWhitenedResidual(const Plot& g, const Polar<T>& predicted, T* residual) {

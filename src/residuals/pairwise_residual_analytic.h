@@ -1,7 +1,7 @@
 // The pairwise registration residuals of pairwise_residual.h with
 // hand-derived Jacobians (residuals/analytic_models.h), for the fast path
 // when a robust loss needs one residual block per pair (without a loss the
-// fast path aggregates every pair into batch/pairwise_normal_equations.h).
+// fast path aggregates every pair into batch/reduced/pairwise_normal_equations.h).
 //
 //   d = X_as + T_a x_a(β_a) - X_bs - T_b x_b(β_b),   e = W d
 //   ∂e/∂β_a = W T_a ∂x_a/∂β_a,   ∂e/∂β_b = -W T_b ∂x_b/∂β_b

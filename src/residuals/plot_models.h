@@ -1,5 +1,5 @@
 // The two measurement models of the batch calibrator as policies over one
-// plot's precomputed geometry (batch/plot_geometry.h). Each forwards to the
+// plot's precomputed geometry (data/plot_geometry.h). Each forwards to the
 // shared templates of model/measurement.h; no formula is written here.
 //
 //   Model::EnuFromPlot(g, bias)       measured plot -> target in radar ENU (m)

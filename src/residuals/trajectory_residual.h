@@ -90,7 +90,7 @@ class TrajectoryPlotMeasurement {
 
   // The radar's pose at τ = time_s - Δt as operator() has it, for
   // evaluating the plot at many target positions p with Δt fixed (the
-  // inner solve of batch/trajectory_normal_equations.h):
+  // inner solve of batch/reduced/trajectory_normal_equations.h):
   //   x_enu = enu_from_frame p + offset,
   //   enu_from_frame = T(τ)ᵀ R_f,  offset = T(τ)ᵀ (X_f + R_f anchor - X_s(τ)).
   using Pose = TrajectoryPlotPose;

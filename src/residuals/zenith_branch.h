@@ -20,8 +20,8 @@
 // derivatives with respect to Δε (opposite signs): a linearised estimator
 // would take the wrong one for a plot on the other branch.
 // The choice is remade at every linearisation (at the current biases).
-#ifndef RADREG_BATCH_ZENITH_BRANCH_H_
-#define RADREG_BATCH_ZENITH_BRANCH_H_
+#ifndef RADREG_RESIDUALS_ZENITH_BRANCH_H_
+#define RADREG_RESIDUALS_ZENITH_BRANCH_H_
 
 #include <cmath>
 #include <vector>
@@ -146,4 +146,4 @@ inline bool AnyNeedsZenithBranch(const std::vector<const PlotGeometry*>& members
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_ZENITH_BRANCH_H_
+#endif  // RADREG_RESIDUALS_ZENITH_BRANCH_H_

@@ -1,5 +1,5 @@
 // An allocator for the fast path's large arrays of per-pair records
-// (batch/pairwise_normal_equations.h), which a parallel loop fills:
+// (batch/reduced/pairwise_normal_equations.h), which a parallel loop fills:
 //  - resize() default-initialises (no value-initialising pass): the loop
 //    that fills the array is the first to touch its pages, on every thread,
 //    instead of one thread zeroing 300 MB (10^6 pairs) first;
@@ -9,8 +9,8 @@
 //    without THP the memory is ordinary pages and nothing else changes.
 // Values are never read before they are written (the loop writes every
 // element), so default-initialisation changes no result.
-#ifndef RADREG_BATCH_BULK_ALLOCATOR_H_
-#define RADREG_BATCH_BULK_ALLOCATOR_H_
+#ifndef RADREG_UTIL_BULK_ALLOCATOR_H_
+#define RADREG_UTIL_BULK_ALLOCATOR_H_
 
 #include <cstddef>
 #include <cstdlib>
@@ -75,4 +75,4 @@ struct BulkAllocator {
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_BULK_ALLOCATOR_H_
+#endif  // RADREG_UTIL_BULK_ALLOCATOR_H_

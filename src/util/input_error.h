@@ -3,8 +3,8 @@
 //   data/x.csv:17: azimuth_deg: not a number "abc"
 //   problems/p.json: radars[1].noise.range_m: must be >= 0, got -3
 // main() catches it, logs it and exits 1. CHECK is for bugs, not for this.
-#ifndef RADREG_IO_INPUT_ERROR_H_
-#define RADREG_IO_INPUT_ERROR_H_
+#ifndef RADREG_UTIL_INPUT_ERROR_H_
+#define RADREG_UTIL_INPUT_ERROR_H_
 
 #include <stdexcept>
 #include <string>
@@ -29,4 +29,4 @@ inline std::string InputErrorMessage(const std::string& file, long line, const s
 
 }  // namespace radreg
 
-#endif  // RADREG_IO_INPUT_ERROR_H_
+#endif  // RADREG_UTIL_INPUT_ERROR_H_

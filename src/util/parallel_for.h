@@ -10,8 +10,8 @@
 //
 // Threads are started per call (tens of microseconds); callers with little
 // work pass threads = 1 or get one chunk and run inline. f must not throw.
-#ifndef RADREG_BATCH_PARALLEL_FOR_H_
-#define RADREG_BATCH_PARALLEL_FOR_H_
+#ifndef RADREG_UTIL_PARALLEL_FOR_H_
+#define RADREG_UTIL_PARALLEL_FOR_H_
 
 #include <algorithm>
 #include <atomic>
@@ -45,4 +45,4 @@ void ParallelForChunks(int num_chunks, int threads, F&& f) {
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_PARALLEL_FOR_H_
+#endif  // RADREG_UTIL_PARALLEL_FOR_H_

@@ -1,4 +1,4 @@
-// The goodness of fit of every formulation (batch/goodness_of_fit.h):
+// The goodness of fit of every formulation (analysis/goodness_of_fit.h):
 //  - the χ² interval against independent values (Wilson-Hilferty);
 //  - the degrees of freedom of chen2012 counted by hand: 400 plots in 200
 //    groups, 14 biases with a prior: ML 1200 + 14 residuals, 600 + 14

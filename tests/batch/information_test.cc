@@ -2,9 +2,9 @@
 // the options and the problem's biases alone: not of what was evaluated or
 // solved before, nor of other problems, nor of the number of threads. The
 // fast path keeps state between evaluations (T_p2ENU per radar in
-// batch/attitude_cache.h, an EvaluationCallback that Ceres refreshes only
+// batch/reduced/attitude_cache.h, an EvaluationCallback that Ceres refreshes only
 // inside its own evaluations; the ML cost function's last targets in
-// batch/ml_normal_equations.h), so information computed outside Solve()
+// batch/reduced/ml_normal_equations.h), so information computed outside Solve()
 // — `radreg observe`, the Monte Carlo's Cramér-Rao bound at the truth —
 // must not read a cache left at another point.
 //

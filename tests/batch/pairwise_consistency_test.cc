@@ -1,5 +1,5 @@
 // The consistent pairwise formulation (BatchOptions::pairwise_geometry =
-// kFused, batch/pairwise_linearisation.h, docs/pairwise.md):
+// kFused, batch/reduced/pairwise_linearisation.h, docs/pairwise.md):
 //
 //  - FisherInformationAtTheTruth: on noise-free plots at the true biases
 //    the fused target is the target, so the pairwise information
@@ -196,7 +196,7 @@ TEST_P(StartDoesNotMatter, PriorMeanOrTruth) {
 INSTANTIATE_TEST_SUITE_P(Models, StartDoesNotMatter, ::testing::Values(ModelKind::kRotation, ModelKind::kAbcm),
                          [](const auto& info) { return std::string(ModelName(info.param)); });
 
-// The accelerated outer iteration (batch/fixed_point_acceleration.h) finds
+// The accelerated outer iteration (batch/reduced/fixed_point_acceleration.h) finds
 // the plain iteration's fixed point: both stop at a step below 1e-8 σ of a
 // map contracting by ~0.05, so each is within ~1e-9 σ of the fixed point;
 // 1e-7 σ leaves room for a contraction up to 0.9. Both models, two and

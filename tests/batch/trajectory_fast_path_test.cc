@@ -1,4 +1,4 @@
-// The trajectory formulation's fast path (batch/trajectory_normal_equations.h)
+// The trajectory formulation's fast path (batch/reduced/trajectory_normal_equations.h)
 // against the joint problem Ceres' Schur solver eliminates
 // (BatchOptions::reference_autodiff): the spline basis is the same set of
 // trajectories, the band factorisation solves what the dense one does, and

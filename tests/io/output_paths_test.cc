@@ -1,4 +1,4 @@
-// cli/output_paths: an output that is an input or another output is
+// io/output_paths: an output that is an input or another output is
 // refused, whatever the spelling of the path.
 #include "io/output_paths.h"
 

@@ -1,4 +1,4 @@
-// Tests of batch/validation: every semantic check of a plot log against a
+// Tests of io/validation: every semantic check of a plot log against a
 // sensors file, with the message it gives, and the counts of a good log.
 #include "io/validation.h"
 

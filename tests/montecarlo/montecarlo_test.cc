@@ -340,7 +340,7 @@ TEST(MonteCarloSection6, BoundMatchesAnIndependentComputation) {
   // The joint problem (every trajectory a parameter block of its own), so
   // that Ceres' Jacobian holds every column; the Monte Carlo's bound comes
   // from the fast path, which eliminates the trajectories inside one cost
-  // function (batch/trajectory_normal_equations.h).
+  // function (batch/reduced/trajectory_normal_equations.h).
   o.reference_autodiff = true;
   std::vector<BiasVector> truth;
   std::vector<double> offsets;

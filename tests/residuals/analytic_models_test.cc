@@ -191,7 +191,7 @@ TEST_P(AnalyticModels, PairwiseJacobiansMatchAutomaticDifferentiation) {
 INSTANTIATE_TEST_SUITE_P(Platforms, AnalyticModels, ::testing::Values(true, false),
                          [](const auto& info) { return info.param ? "stabilized" : "swaying"; });
 
-// The compressed residual reproduces H, g and s (batch/normal_equations.h),
+// The compressed residual reproduces H, g and s (batch/reduced/normal_equations.h),
 // also for a singular H.
 TEST(NormalEquations, CompressionReproducesTheNormalEquations) {
   for (bool singular : {false, true}) {

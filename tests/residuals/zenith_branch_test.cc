@@ -1,5 +1,5 @@
 // The zenith branch of the estimators that invert a plot on its own (the
-// pairwise formulation, the recursive filters): batch/zenith_branch.h,
+// pairwise formulation, the recursive filters): residuals/zenith_branch.h,
 // docs/zenith.md. A target passing within its elevation bias of straight
 // over R1: the reports there are folded, and the plain inversion of such a
 // report is the target's mirror image across the zenith, 2Δε·r ≈ 350 m

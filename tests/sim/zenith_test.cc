@@ -99,7 +99,7 @@ TEST(Zenith, FoldedPlotsNoiseFreeRecovery) {
   // residual, not of the basin). A folded plot is ambiguous within |Δε| of
   // the zenith (a target mirrored across it, 2Δε·r away, measures the
   // same): the per-instant ML starts each target from the group's other
-  // plots there (batch/ml_normal_equations.cc); started from the plain
+  // plots there (batch/reduced/ml_normal_equations.cc); started from the plain
   // mean it settled in the mirror's basin (cost 61 instead of 1e-24).
   std::vector<BiasVector> start(2, BiasVector{});
   for (int k = 0; k < 2; ++k) {
@@ -137,7 +137,7 @@ TEST(Zenith, FoldedPlotsNoiseFreeRecovery) {
 // from its inverse was rounding: the summed data information had scaled
 // eigenvalues down to -0.75, and with every bias under a proper prior the
 // posterior reported null directions, every std missing. Such groups are
-// now projected with the QR of J_x (batch/ml_normal_equations.cc), and the
+// now projected with the QR of J_x (batch/reduced/ml_normal_equations.cc), and the
 // inner solve starts from every reading of the doubtful plots.
 // A sum of Gauss-Newton matrices is positive semi-definite: its smallest
 // scaled eigenvalue is rounding, |λ| ≲ 1e-12 (the scaled sum's entries are

@@ -7,7 +7,7 @@
 //     (with its reference reports); S scans of it (the problem's own 200,
 //     or fewer); R = 1 the joint problem (every trajectory a Ceres
 //     parameter block, DENSE_SCHUR), 0 the fast path
-//     (batch/trajectory_normal_equations.h).
+//     (batch/reduced/trajectory_normal_equations.h).
 //   BM_TrajectoryMonteCarlo/problem:P/runs:N: `radreg montecarlo` on the
 //     problem (batch-ml-trajectory and its bound), 2 threads, wall time.
 //   BM_TrajectorySortie/aircraft:A/scans:S/straight:L: a large

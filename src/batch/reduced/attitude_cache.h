@@ -8,8 +8,8 @@
 // solve. The analytic functors hold a pointer to their radar's rotation and
 // use it only when it is current for the biases they are given (a plot on
 // an unstabilised platform computes its own from the reported attitude).
-#ifndef RADREG_BATCH_ATTITUDE_CACHE_H_
-#define RADREG_BATCH_ATTITUDE_CACHE_H_
+#ifndef RADREG_BATCH_REDUCED_ATTITUDE_CACHE_H_
+#define RADREG_BATCH_REDUCED_ATTITUDE_CACHE_H_
 
 #include <vector>
 
@@ -47,4 +47,4 @@ class AttitudeCache final : public ceres::EvaluationCallback {
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_ATTITUDE_CACHE_H_
+#endif  // RADREG_BATCH_REDUCED_ATTITUDE_CACHE_H_

@@ -21,8 +21,8 @@
 // Directions whose ΔF column is (numerically) a combination of the others,
 // or zero in the metric, get no weight (rank-revealing QR): near the fixed
 // point, where the residuals are rounding, x⁺ stays g_k.
-#ifndef RADREG_BATCH_FIXED_POINT_ACCELERATION_H_
-#define RADREG_BATCH_FIXED_POINT_ACCELERATION_H_
+#ifndef RADREG_BATCH_REDUCED_FIXED_POINT_ACCELERATION_H_
+#define RADREG_BATCH_REDUCED_FIXED_POINT_ACCELERATION_H_
 
 #include <algorithm>
 #include <deque>
@@ -88,4 +88,4 @@ class AndersonAcceleration {
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_FIXED_POINT_ACCELERATION_H_
+#endif  // RADREG_BATCH_REDUCED_FIXED_POINT_ACCELERATION_H_

@@ -1,6 +1,6 @@
 // The inner Gauss-Newton of the fast paths' variable projection
-// (batch/ml_normal_equations.h: one target position per group;
-// batch/trajectory_normal_equations.h: one trajectory per target): for
+// (batch/reduced/ml_normal_equations.h: one target position per group;
+// batch/reduced/trajectory_normal_equations.h: one trajectory per target): for
 // fixed biases, minimise one target's cost over its own parameters x.
 //
 // Each iteration takes the Gauss-Newton step from the current normal
@@ -14,8 +14,8 @@
 // std) because the reduced gradient must be exact to the level the final
 // polish (batch/problem_blocks.h) locates the minimum at: with 1e-10 the
 // fast and reference paths' solutions were 5e-7 sigma apart.
-#ifndef RADREG_BATCH_INNER_GAUSS_NEWTON_H_
-#define RADREG_BATCH_INNER_GAUSS_NEWTON_H_
+#ifndef RADREG_BATCH_REDUCED_INNER_GAUSS_NEWTON_H_
+#define RADREG_BATCH_REDUCED_INNER_GAUSS_NEWTON_H_
 
 #include <algorithm>
 
@@ -59,4 +59,4 @@ int InnerGaussNewton(int max_iterations, Vector* x, double* cost, Step&& step, T
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_INNER_GAUSS_NEWTON_H_
+#endif  // RADREG_BATCH_REDUCED_INNER_GAUSS_NEWTON_H_

@@ -23,7 +23,7 @@
 // (Kaufman's Jacobian, BIT 15(1), 1975, doi 10.1007/BF01932995: the
 // reduced Gauss-Newton matrix is the information matrix with the targets
 // eliminated, exactly what batch/information.h computes), and hands them
-// to Ceres compressed (batch/normal_equations.h). Levenberg-Marquardt then
+// to Ceres compressed (batch/reduced/normal_equations.h). Levenberg-Marquardt then
 // works in the 7 N_radar biases only: no 3 N_plots x (7 N_radar + 3 N_groups)
 // Jacobian, no Schur solver, and far fewer iterations than the joint
 // problem needs, whose LM damping of the target blocks makes its tail slow
@@ -42,8 +42,8 @@
 //
 // Parameter blocks: the bias blocks of the radars with plots in at least
 // one group, in radar order ("slots"); residuals: 7 N_slots + 1.
-#ifndef RADREG_BATCH_ML_NORMAL_EQUATIONS_H_
-#define RADREG_BATCH_ML_NORMAL_EQUATIONS_H_
+#ifndef RADREG_BATCH_REDUCED_ML_NORMAL_EQUATIONS_H_
+#define RADREG_BATCH_REDUCED_ML_NORMAL_EQUATIONS_H_
 
 #include <mutex>
 #include <vector>
@@ -58,7 +58,7 @@
 
 namespace radreg {
 
-// The inner solve of each group's target (batch/inner_gauss_newton.h).
+// The inner solve of each group's target (batch/reduced/inner_gauss_newton.h).
 // The group's cost, gradient and information are then taken from the
 // reduced quadratic model at the last iterate (cost |e|² - bᵀH_xx⁻¹b,
 // gradient J_bᵀe - H_bx H_xx⁻¹ b with b = J_xᵀe), exact to second order in
@@ -135,4 +135,4 @@ class MlNormalEquations final : public ceres::CostFunction {
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_ML_NORMAL_EQUATIONS_H_
+#endif  // RADREG_BATCH_REDUCED_ML_NORMAL_EQUATIONS_H_

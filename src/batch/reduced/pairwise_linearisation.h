@@ -49,8 +49,8 @@
 //    PlotEcefCovariance), dynamic matrices.
 // The noise-free plot of step 3 is the plot with m̂ in place of the
 // measurement (NoiseFreePlot): the same model functions evaluate it.
-#ifndef RADREG_BATCH_PAIRWISE_LINEARISATION_H_
-#define RADREG_BATCH_PAIRWISE_LINEARISATION_H_
+#ifndef RADREG_BATCH_REDUCED_PAIRWISE_LINEARISATION_H_
+#define RADREG_BATCH_REDUCED_PAIRWISE_LINEARISATION_H_
 
 #include <cmath>
 #include <type_traits>
@@ -347,7 +347,7 @@ void LinearisePairFusedOnBranch(const PlotGeometry& a, const PlotGeometry& b, co
 struct GroupLinearisation {
   Eigen::VectorXd e;
   std::vector<Eigen::Matrix<double, Eigen::Dynamic, kNumBiases>> jacobians;
-  // The group is undecidable at the zenith (batch/zenith_branch.h): e and
+  // The group is undecidable at the zenith (residuals/zenith_branch.h): e and
   // the Jacobians are zero (it adds nothing); the caller counts it.
   bool zenith_undecidable = false;
 };
@@ -381,7 +381,7 @@ inline GroupLinearisation UndecidableGroup(int n) {
 }  // namespace pairwise_internal
 
 // LinearisePairFusedOnBranch with each plot on its zenith branch
-// (batch/zenith_branch.h). Returns false for an undecidable pair (e and the
+// (residuals/zenith_branch.h). Returns false for an undecidable pair (e and the
 // Jacobians zero: it adds nothing), which the caller counts.
 template <class Model>
 bool LinearisePairFused(const PlotGeometry& a, const PlotGeometry& b, const double* bias_a, const double* bias_b,
@@ -573,4 +573,4 @@ class LinearisedPairwiseResidual final : public ceres::CostFunction {
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_PAIRWISE_LINEARISATION_H_
+#endif  // RADREG_BATCH_REDUCED_PAIRWISE_LINEARISATION_H_

@@ -210,7 +210,7 @@ NormalEquations PairwiseNormalEquations::AccumulateModel(double const* const* bi
   const int pair_chunks = ChunkCount(static_cast<long>(pairs_.size()), kPairsPerChunk);
   const int group_chunks = ChunkCount(static_cast<long>(groups_.size()), kGroupsPerChunk);
   std::vector<NormalEquationSums> sums(pair_chunks + group_chunks, NormalEquationSums(jacobians ? slots : 0));
-  std::vector<int> undecidable(pair_chunks + group_chunks, 0);  // at the zenith (batch/zenith_branch.h)
+  std::vector<int> undecidable(pair_chunks + group_chunks, 0);  // at the zenith (residuals/zenith_branch.h)
   ParallelForChunks(pair_chunks + group_chunks, threads_, [&](int chunk) {
     NormalEquationSums& out = sums[chunk];
     if (chunk < pair_chunks) {
@@ -324,7 +324,7 @@ NormalEquations PairwiseNormalEquations::AccumulateFused(double const* const* bi
   const int pair_chunks = ChunkCount(static_cast<long>(pairs_.size()), kPairsPerChunk);
   const int group_chunks = ChunkCount(static_cast<long>(groups_.size()), kGroupsPerChunk);
   std::vector<NormalEquationSums> sums(pair_chunks + group_chunks, NormalEquationSums(slots));
-  std::vector<int> undecidable(pair_chunks + group_chunks, 0);  // at the zenith (batch/zenith_branch.h)
+  std::vector<int> undecidable(pair_chunks + group_chunks, 0);  // at the zenith (residuals/zenith_branch.h)
   ParallelForChunks(pair_chunks + group_chunks, threads_, [&](int chunk) {
     NormalEquationSums& out = sums[chunk];
     if (chunk < pair_chunks) {

@@ -3,7 +3,7 @@
 // pairwise formulation, BatchOptions::reference_autodiff = false).
 //
 // Two geometries (BatchOptions::pairwise_geometry):
-//  - fused (the default, consistent; batch/pairwise_linearisation.h):
+//  - fused (the default, consistent; batch/reduced/pairwise_linearisation.h):
 //    Relinearise(β_k) accumulates, in the same parallel chunked pass as
 //    below, H_k = Σ J̃ᵀJ̃, g_k = Σ J̃ᵀe and s_k = Σ |e|² with W and J̃ at the
 //    fused geometry of every pair and group at β_k; the cost function is
@@ -20,7 +20,7 @@
 // H = JᵀJ, g = Jᵀr and s = |r|², accumulated pair by pair with the analytic
 // Jacobians of residuals/pairwise_residual_analytic.h (groups of three or
 // more radars stacked as there) and handed to Ceres compressed
-// (batch/normal_equations.h): the same LM iterations, without ever storing
+// (batch/reduced/normal_equations.h): the same LM iterations, without ever storing
 // the 3 N_pairs x 7 N_radar Jacobian.
 //
 // Per pair, set up once: W T_a, W T_b and W (X_as - X_bs) (W the whitening);
@@ -28,7 +28,7 @@
 // model's inverse and its 3 x 7 Jacobian.
 //
 // The accumulation is parallel over fixed chunks of pairs (ChunkCount,
-// batch/parallel_for.h) reduced in chunk order: the result does not depend
+// util/parallel_for.h) reduced in chunk order: the result does not depend
 // on the number of threads.
 //
 // Robust losses do not compress: BatchProblem falls back to one analytic
@@ -36,8 +36,8 @@
 //
 // Parameter blocks: the bias blocks of the radars that appear in at least
 // one pair, in radar order ("slots"); residuals: 7 N_slots + 1.
-#ifndef RADREG_BATCH_PAIRWISE_NORMAL_EQUATIONS_H_
-#define RADREG_BATCH_PAIRWISE_NORMAL_EQUATIONS_H_
+#ifndef RADREG_BATCH_REDUCED_PAIRWISE_NORMAL_EQUATIONS_H_
+#define RADREG_BATCH_REDUCED_PAIRWISE_NORMAL_EQUATIONS_H_
 
 #include <functional>
 #include <mutex>
@@ -100,7 +100,7 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   long num_pairs() const { return static_cast<long>(pairs_.size()); }
   // The pairs and groups left out (adding nothing) at the last
   // linearisation or evaluation because the zenith branch of a plot could
-  // not be decided (batch/zenith_branch.h).
+  // not be decided (residuals/zenith_branch.h).
   int zenith_undecidable() const;
 
  private:
@@ -109,7 +109,7 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   // CalibrationData (measured: twice as fast at 10^6 plots): the measured
   // range and the direction cosines of the measured angles (model/polar.h:
   // eq. 6a without a sine per plot), and for the fused geometry the sigmas
-  // and the measured elevation (the zenith test, batch/zenith_branch.h).
+  // and the measured elevation (the zenith test, residuals/zenith_branch.h).
   // An unstabilised platform's attitude, a plot near the zenith and
   // everything the ABCM reads come from the plot itself. 88 bytes: the
   // records of 10^6 pairs are 352 MB, each evaluation streams them and the
@@ -142,7 +142,7 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
     Eigen::MatrixXd whitening;
   };
   // *zenith_undecidable: the pairs and groups left out as undecidable at
-  // the zenith (batch/zenith_branch.h).
+  // the zenith (residuals/zenith_branch.h).
   template <class Model>
   NormalEquations AccumulateModel(double const* const* slot_biases, bool jacobians, int* zenith_undecidable) const;
   template <class Model>
@@ -183,4 +183,4 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_PAIRWISE_NORMAL_EQUATIONS_H_
+#endif  // RADREG_BATCH_REDUCED_PAIRWISE_NORMAL_EQUATIONS_H_

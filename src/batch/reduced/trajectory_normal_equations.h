@@ -3,7 +3,7 @@
 // over the radars' bias and clock-offset blocks, each target's trajectory
 // eliminated exactly inside it, as MlNormalEquations does for the
 // per-instant targets (variable projection, Golub & Pereyra 1973; Kaufman's
-// reduced Gauss-Newton matrix, 1975; see batch/ml_normal_equations.h).
+// reduced Gauss-Newton matrix, 1975; see batch/reduced/ml_normal_equations.h).
 //
 // For fixed biases β and clock offsets Δt the targets separate:
 //
@@ -14,7 +14,7 @@
 // [p0, v0, w] block, another basis): a plot touches 9 of the 3 (N + 2)
 // parameters, the motion prior w_k / σ is a second difference and a
 // reference report touches 9, so the target's Gauss-Newton matrix is a
-// band of half-width 8 (batch/band_cholesky.h: O(N) per factorisation
+// band of half-width 8 (batch/reduced/band_cholesky.h: O(N) per factorisation
 // instead of the O(N³) of the dense 612-wide block Ceres' Schur solver
 // eliminates). Each evaluation solves every target's problem by
 // Gauss-Newton from the trajectories StartFromLast() last kept (at first
@@ -27,7 +27,7 @@
 //   H = Σ (J_bᵀJ_b - H_bc A⁻¹ H_cb),   g = Σ (J_bᵀe - H_bc A⁻¹ J_cᵀe),   s = Σ (|e|² - bᵀA⁻¹b),
 //
 // b = J_cᵀe, A = J_cᵀJ_c (plots, prior and references), and hands them to
-// Ceres compressed (batch/normal_equations.h). Per plot the residual and
+// Ceres compressed (batch/reduced/normal_equations.h). Per plot the residual and
 // its Jacobians in (β, Δt, p) are those of the joint problem's
 // TrajectoryPlotCost: automatic differentiation of the one measurement
 // model, TrajectoryPlotMeasurement; ∂e/∂Δt = ∂e/∂Δt|_p - ∂e/∂p v(τ).
@@ -52,8 +52,8 @@
 //
 // Parameter blocks: per radar with plots ("slot", in radar order) its
 // biases (7) then its clock offset (1); residuals 8 N_slots + 1.
-#ifndef RADREG_BATCH_TRAJECTORY_NORMAL_EQUATIONS_H_
-#define RADREG_BATCH_TRAJECTORY_NORMAL_EQUATIONS_H_
+#ifndef RADREG_BATCH_REDUCED_TRAJECTORY_NORMAL_EQUATIONS_H_
+#define RADREG_BATCH_REDUCED_TRAJECTORY_NORMAL_EQUATIONS_H_
 
 #include <memory>
 #include <mutex>
@@ -171,4 +171,4 @@ class TrajectoryNormalEquations final : public ceres::CostFunction {
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_TRAJECTORY_NORMAL_EQUATIONS_H_
+#endif  // RADREG_BATCH_REDUCED_TRAJECTORY_NORMAL_EQUATIONS_H_

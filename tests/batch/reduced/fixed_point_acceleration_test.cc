@@ -1,4 +1,4 @@
-// AndersonAcceleration (batch/fixed_point_acceleration.h) on affine maps
+// AndersonAcceleration (batch/reduced/fixed_point_acceleration.h) on affine maps
 // x <- A x + b, whose fixed point x* = (I - A)⁻¹ b is known in closed form:
 //  - a map with a few slowly contracting directions (spectral radius 0.9):
 //    the plain iteration needs ~200 steps to 1e-9; the accelerated one
