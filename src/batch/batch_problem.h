@@ -72,19 +72,13 @@
 #include "batch/trajectory_options.h"
 #include "data/sensors.h"
 #include "model/bias.h"
+#include "model/model_kind.h"
 #include "residuals/target_position.h"
 
 namespace radreg {
 
 // kTrajectory: ML with each target's trajectory in time (batch/trajectory_problem.h).
 enum class Formulation { kMl, kPairwise, kTrajectory };
-// kAbcm: the ABCM with its conversion linearised about the current
-// estimate (exact at the fixed point, docs/abcm.md); kAbcmAboutZero: the
-// paper's conversion about zero attitude bias (its first-order error
-// stays in the estimate; --abcm_linearization zero). The filters' ABCM is
-// always the paper's (filters/registration_models.h).
-enum class ModelKind { kRotation, kAbcm, kAbcmAboutZero };
-inline bool IsAbcm(ModelKind m) { return m != ModelKind::kRotation; }
 enum class LossKind { kNone, kHuber, kCauchy };
 
 const char* FormulationName(Formulation f);
@@ -123,13 +117,6 @@ inline constexpr double kPairwiseFixedPointTolerance = 1e-8;
 inline constexpr int kMaxPairwiseOuterIterations = 100;
 inline constexpr int kPairwiseAccelerationMemory = 5;
 
-// Elevation above which the ABCM is not used: its equivalent errors grow as
-// tan ε (eqs. 4-5, 1/(x² + y²)) and its neglected second-order terms as
-// tan² ε, so near the zenith the first-order model fails. Such plots are
-// excluded from an ABCM calibration and counted (the rotation model, exact,
-// keeps them).
-inline constexpr double kDefaultAbcmMaxElevationDeg = 80.0;
-
 struct BatchOptions {
   Formulation formulation = Formulation::kMl;
   ModelKind model = ModelKind::kRotation;
@@ -151,7 +138,7 @@ struct BatchOptions {
   TrajectoryOptions trajectory;  // Formulation::kTrajectory only
   // Per-solve log lines (Ceres' brief report, the result's warnings) at
   // INFO / WARNING (true) or VLOG(1) (false: inside a study,
-  // batch/solve_log.h).
+  // util/solve_log.h).
   bool log_per_solve = true;
   // true: the auto-differentiated reference implementation (see above);
   // false: the fast path. Same results to rounding. (ML and pairwise.)

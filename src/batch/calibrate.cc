@@ -7,7 +7,7 @@
 #include <glog/logging.h>
 
 #include "batch/information.h"
-#include "batch/solve_log.h"
+#include "util/solve_log.h"
 #include "batch/model_error.h"
 #include "batch/trajectory_problem.h"
 #include "model/angles.h"

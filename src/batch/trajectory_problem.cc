@@ -12,7 +12,7 @@
 #include <glog/logging.h>
 
 #include "batch/problem_blocks.h"
-#include "batch/solve_log.h"
+#include "util/solve_log.h"
 #include "util/input_error.h"
 #include "model/angles.h"
 #include "residuals/plot_models.h"

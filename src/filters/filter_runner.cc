@@ -11,7 +11,7 @@
 
 #include <glog/logging.h>
 
-#include "batch/solve_log.h"
+#include "util/solve_log.h"
 #include "filters/kalman.h"
 #include "util/input_error.h"
 #include "model/angles.h"

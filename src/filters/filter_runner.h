@@ -70,7 +70,7 @@ struct FilterOptions {
   SigmaPointParameters sigma_points;  // SRUKF methods only
   GeometryKind geometry = GeometryKind::kFused;
   // The run's log lines (states, timing, ABCM exclusions) at INFO / WARNING
-  // (true) or VLOG(1) (false: inside a study, batch/solve_log.h).
+  // (true) or VLOG(1) (false: inside a study, util/solve_log.h).
   bool log_per_solve = true;
 };
 

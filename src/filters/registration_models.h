@@ -62,8 +62,9 @@
 
 #include <ceres/jet.h>
 #include <Eigen/Core>
+#include <Eigen/LU>
 
-#include "batch/batch_problem.h"
+#include "model/model_kind.h"
 #include "data/plot_geometry.h"
 #include "residuals/zenith_branch.h"
 #include "data/sensors.h"

@@ -1,7 +1,7 @@
 // `radreg montecarlo` keeps its standard error to its own progress and
 // summary: the per-solve reports (Ceres' brief report, the filters'
 // timings) and the per-result coverage warnings of the thousands of solves
-// inside a study go to VLOG(1) (batch/solve_log.h), so the number of glog
+// inside a study go to VLOG(1) (util/solve_log.h), so the number of glog
 // lines does not grow with the number of runs, whereas a standalone
 // `radreg calibrate` of one run keeps its INFO and WARNING lines.
 #include <algorithm>

@@ -4,8 +4,8 @@
 // a study that solves thousands of times (the Monte Carlo,
 // montecarlo/montecarlo.h), where they would bury its progress bar; the
 // warnings stay in each result either way (CalibrationResult::warnings).
-#ifndef RADREG_BATCH_SOLVE_LOG_H_
-#define RADREG_BATCH_SOLVE_LOG_H_
+#ifndef RADREG_UTIL_SOLVE_LOG_H_
+#define RADREG_UTIL_SOLVE_LOG_H_
 
 #include <string>
 
@@ -28,4 +28,4 @@ inline void SolveLog(bool loud, SolveLogLevel level, const std::string& message)
 
 }  // namespace radreg
 
-#endif  // RADREG_BATCH_SOLVE_LOG_H_
+#endif  // RADREG_UTIL_SOLVE_LOG_H_
