@@ -67,10 +67,6 @@ const std::vector<Command>& Commands() {
   return commands;
 }
 
-void RequireFlag(const std::string& flag, const std::string& value) {
-  if (value.empty()) throw UsageError("--" + flag + " is required");
-}
-
 bool ParseCommandFlags(const char* command, const char* own_file,
                        const std::vector<std::string>& common_flags, int* argc, char*** argv,
                        std::vector<std::string>* positional) {

@@ -12,20 +12,13 @@
 #ifndef RADREG_CLI_COMMAND_H_
 #define RADREG_CLI_COMMAND_H_
 
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "util/parallel_for.h"
+#include "util/usage_error.h"
+
 namespace radreg {
-
-// The most threads a --threads flag accepts (a thread pool of 2^31 threads
-// is an overflow, not a request).
-inline constexpr int kMaxThreads = 1024;
-
-class UsageError : public std::runtime_error {
- public:
-  explicit UsageError(const std::string& m) : std::runtime_error(m) {}
-};
 
 struct Command {
   const char* name;
@@ -45,9 +38,6 @@ const std::vector<Command>& Commands();
 bool ParseCommandFlags(const char* command, const char* own_file,
                        const std::vector<std::string>& common_flags, int* argc, char*** argv,
                        std::vector<std::string>* positional = nullptr);
-
-// Throws UsageError("--<flag> is required") when value is empty.
-void RequireFlag(const std::string& flag, const std::string& value);
 
 // Top-level entry: `radreg <command> [flags]`, `radreg help`, `radreg version`.
 int RadregMain(int argc, char** argv);

@@ -2,8 +2,8 @@
 
 #include <initializer_list>
 
-#include "cli/command.h"
 #include "io/atomic_file.h"
+#include "util/usage_error.h"
 
 namespace radreg {
 namespace {

@@ -20,6 +20,10 @@
 
 namespace radreg {
 
+// The most threads a --threads flag accepts (a thread pool of 2^31 threads
+// is an overflow, not a request).
+inline constexpr int kMaxThreads = 1024;
+
 // Number of chunks of at most `chunk_size` items covering `items`.
 inline int ChunkCount(long items, long chunk_size) {
   return static_cast<int>((items + chunk_size - 1) / chunk_size);
