@@ -1,6 +1,7 @@
 // Options of the trajectory formulation of the ML calibrator (asynchronous
-// radars, clock offsets, reference targets; SPEC §6) and the reference
-// reports it ties trajectories to. See batch/trajectory_problem.h.
+// radars, clock offsets, reference targets; SPEC §6), with the reference
+// reports it ties trajectories to (data/reference_geometry.h). See
+// batch/trajectory_problem.h.
 #ifndef RADREG_BATCH_TRAJECTORY_OPTIONS_H_
 #define RADREG_BATCH_TRAJECTORY_OPTIONS_H_
 
@@ -9,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "data/reference_geometry.h"
 #include "geodesy/geodesy.h"
 
 namespace radreg {
@@ -17,16 +19,6 @@ namespace radreg {
 // target (no "targets" entry for it and no "default"), m/s² per axis of
 // the fusion-centre ENU frame.
 inline constexpr double kDefaultTrajectoryAccelNoiseMps2 = 1.0;
-
-// One reference report (SPEC §6) as the calibrator uses it.
-struct ReferencePoint {
-  int target = -1;      // index into CalibrationData::target_ids
-  double time_s = 0.0;  // true time
-  Eigen::Vector3d ecef = Eigen::Vector3d::Zero();                // reported position
-  Eigen::Matrix3d ecef_from_enu = Eigen::Matrix3d::Identity();  // ENU at the reported position
-  double sigma_horizontal_m = 0.0, sigma_vertical_m = 0.0;
-  long line = 0;  // in reference.csv, 0 if none
-};
 
 struct TrajectoryOptions {
   // T, the interval on which each target's acceleration is constant (s).

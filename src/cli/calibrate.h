@@ -27,6 +27,7 @@
 #include "io/validation.h"
 #include "data/plot.h"
 #include "data/reference.h"
+#include "data/reference_geometry.h"
 #include "data/sensors.h"
 #include "report/report.h"
 
@@ -112,13 +113,6 @@ CalibrationRun RunCalibration(const CalibrateOptions& options, const PlotLog& lo
 // Runs the command; prints the human-readable output to `out`. Returns the
 // process exit code (0, or 1 when the solver did not converge).
 int CalibrateImpl(const CalibrateOptions& options, std::ostream& out);
-
-// The reports of a reference log as the trajectory formulation uses them
-// (ECEF, ENU rotation at the reported position). Reports of a target the
-// plot log has no plots of (ADS-B of an aircraft no radar saw) tie nothing:
-// they are skipped and counted per target id in *without_plots (when given).
-std::vector<ReferencePoint> ReferencePoints(const ReferenceLog& log, const CalibrationData& data,
-                                            std::map<std::string, int>* without_plots = nullptr);
 
 }  // namespace radreg
 

@@ -27,8 +27,7 @@
 #include "analysis/parameter_space.h"
 #include "data/plot_geometry.h"
 #include "batch/trajectory_problem.h"
-#include "cli/calibrate.h"
-#include "cli/command.h"
+#include "data/reference_geometry.h"
 #include "io/output_paths.h"
 #include "filters/filter_runner.h"
 #include "filters/registration_models.h"
@@ -41,6 +40,8 @@
 #include "residuals/plot_models.h"
 #include "sim/random.h"
 #include "sim/simulator.h"
+#include "util/parallel_for.h"
+#include "util/usage_error.h"
 
 namespace radreg {
 namespace {

@@ -41,7 +41,7 @@
 #include <Eigen/Core>
 
 #include "data/plot_geometry.h"
-#include "batch/trajectory_options.h"
+#include "data/reference_geometry.h"
 #include "model/angles.h"
 #include "model/direction.h"
 #include "residuals/plot_models.h"
