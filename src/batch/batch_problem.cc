@@ -5,15 +5,15 @@
 
 #include <glog/logging.h>
 
-#include "batch/attitude_cache.h"
-#include "batch/fixed_point_acceleration.h"
+#include "batch/reduced/attitude_cache.h"
+#include "batch/reduced/fixed_point_acceleration.h"
 #include "batch/information.h"
-#include "batch/pairwise_linearisation.h"
-#include "batch/ml_normal_equations.h"
-#include "batch/pairwise_normal_equations.h"
-#include "batch/parallel_for.h"
+#include "batch/reduced/pairwise_linearisation.h"
+#include "batch/reduced/ml_normal_equations.h"
+#include "batch/reduced/pairwise_normal_equations.h"
+#include "util/parallel_for.h"
 #include "batch/problem_blocks.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "model/angles.h"
 #include "residuals/analytic_models.h"
 #include "residuals/ml_residual.h"
@@ -194,7 +194,7 @@ void BatchProblem::AddMl() {
 
   if (!options_.reference_autodiff && !loss_) {
     // The fast path without a loss: one cost function, targets inside
-    // (batch/ml_normal_equations.h).
+    // (batch/reduced/ml_normal_equations.h).
     if (blocks == 0) return;
     auto* reduced = new MlNormalEquations(data_, options_.model, options_.threads);
     reduced->Reserve(blocks, static_cast<long>(members.size()));
@@ -311,7 +311,7 @@ void BatchProblem::AddPairwiseFast() {
   };
 
   if (!loss_) {
-    // Every pair in one cost function (batch/pairwise_normal_equations.h).
+    // Every pair in one cost function (batch/reduced/pairwise_normal_equations.h).
     if (spans.empty()) return;
     auto* all = new PairwiseNormalEquations(data_, options_.model, options_.threads, fused);
     std::vector<std::pair<int, int>> pairs;

@@ -6,7 +6,7 @@
 //              by at least two radars; a group seen by one radar only adds
 //              no information about the biases (its 3 residuals fit its 3
 //              position unknowns exactly) and is counted, not added.
-//   pairwise:  fused geometry (the default, batch/pairwise_linearisation.h):
+//   pairwise:  fused geometry (the default, batch/reduced/pairwise_linearisation.h):
 //              one linear model per group (LinearisedPairwiseResidual, or all
 //              of them inside PairwiseNormalEquations), re-linearised at
 //              each outer iteration of Solve() to the fixed point; measured
@@ -29,19 +29,19 @@
 //    once per evaluation point. Without a robust loss every data residual
 //    goes into ONE cost function over the bias blocks that accumulates
 //    JᵀJ, Jᵀr and |r|² in parallel and hands Ceres the compressed
-//    equivalent (batch/normal_equations.h; DENSE_NORMAL_CHOLESKY on 7 N_radar
+//    equivalent (batch/reduced/normal_equations.h; DENSE_NORMAL_CHOLESKY on 7 N_radar
 //    parameters):
-//      pairwise  batch/pairwise_normal_equations.h: the same LM iterations
+//      pairwise  batch/reduced/pairwise_normal_equations.h: the same LM iterations
 //                as one block per pair, without the 3 N_pairs x 7 N_radar
 //                Jacobian;
-//      ML        batch/ml_normal_equations.h: the target positions solved for
+//      ML        batch/reduced/ml_normal_equations.h: the target positions solved for
 //                inside each evaluation (variable projection), LM started
 //                near Gauss-Newton; the same minimum in far fewer iterations
 //                than the joint problem, and no Schur solver.
 //    With a robust loss (which does not compress): one MlAnalyticResidual
 //    per plot (DENSE_SCHUR, target blocks eliminated, as the reference) or
 //    PairwiseAnalyticResidual per pair, sharing T_p2ENU through an
-//    EvaluationCallback (batch/attitude_cache.h).
+//    EvaluationCallback (batch/reduced/attitude_cache.h).
 //  - the reference: one auto-differentiated functor per plot (ML) or pair
 //    (residuals/ml_residual.h, pairwise_residual.h), each holding copies
 //    of its plots, everything recomputed per plot, DENSE_SCHUR (ML) or
@@ -67,24 +67,18 @@
 #include <ceres/normal_prior.h>
 #include <Eigen/Core>
 
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "batch/problem_blocks.h"
 #include "batch/trajectory_options.h"
 #include "data/sensors.h"
 #include "model/bias.h"
+#include "model/model_kind.h"
 #include "residuals/target_position.h"
 
 namespace radreg {
 
 // kTrajectory: ML with each target's trajectory in time (batch/trajectory_problem.h).
 enum class Formulation { kMl, kPairwise, kTrajectory };
-// kAbcm: the ABCM with its conversion linearised about the current
-// estimate (exact at the fixed point, docs/abcm.md); kAbcmAboutZero: the
-// paper's conversion about zero attitude bias (its first-order error
-// stays in the estimate; --abcm_linearization zero). The filters' ABCM is
-// always the paper's (filters/registration_models.h).
-enum class ModelKind { kRotation, kAbcm, kAbcmAboutZero };
-inline bool IsAbcm(ModelKind m) { return m != ModelKind::kRotation; }
 enum class LossKind { kNone, kHuber, kCauchy };
 
 const char* FormulationName(Formulation f);
@@ -99,7 +93,7 @@ const char* LossName(LossKind l);
 LossKind ParseLoss(const std::string& s);
 
 // Where the pairwise formulation evaluates each pair's (group's) weights
-// W and Jacobian ∂d/∂β (batch/pairwise_linearisation.h, docs/pairwise.md):
+// W and Jacobian ∂d/∂β (batch/reduced/pairwise_linearisation.h, docs/pairwise.md):
 //   kFused     at the noise-free measurement of the minimum-variance fused
 //              target under the current biases, re-evaluated at every outer
 //              iteration to the fixed point (consistent; the default);
@@ -115,20 +109,13 @@ PairwiseGeometry ParsePairwiseGeometry(const std::string& s);  // throws InputEr
 // the prior), is below kPairwiseFixedPointTolerance² (a step of 1e-8 σ);
 // a problem that does not get there in kMaxPairwiseOuterIterations is
 // reported as not converged.
-// The iteration is Anderson-accelerated (batch/fixed_point_acceleration.h:
+// The iteration is Anderson-accelerated (batch/reduced/fixed_point_acceleration.h:
 // the same fixed point in about half the re-linearisations) with the last
 // kPairwiseAccelerationMemory differences, unless
 // BatchOptions::pairwise_accelerate is false (the plain iteration).
 inline constexpr double kPairwiseFixedPointTolerance = 1e-8;
 inline constexpr int kMaxPairwiseOuterIterations = 100;
 inline constexpr int kPairwiseAccelerationMemory = 5;
-
-// Elevation above which the ABCM is not used: its equivalent errors grow as
-// tan ε (eqs. 4-5, 1/(x² + y²)) and its neglected second-order terms as
-// tan² ε, so near the zenith the first-order model fails. Such plots are
-// excluded from an ABCM calibration and counted (the rotation model, exact,
-// keeps them).
-inline constexpr double kDefaultAbcmMaxElevationDeg = 80.0;
 
 struct BatchOptions {
   Formulation formulation = Formulation::kMl;
@@ -151,7 +138,7 @@ struct BatchOptions {
   TrajectoryOptions trajectory;  // Formulation::kTrajectory only
   // Per-solve log lines (Ceres' brief report, the result's warnings) at
   // INFO / WARNING (true) or VLOG(1) (false: inside a study,
-  // batch/solve_log.h).
+  // util/solve_log.h).
   bool log_per_solve = true;
   // true: the auto-differentiated reference implementation (see above);
   // false: the fast path. Same results to rounding. (ML and pairwise.)
@@ -229,7 +216,7 @@ class BatchProblem {
   int plots_excluded_abcm() const { return plots_excluded_abcm_; }
   // Pairwise: the groups (pairs included) left out at the last
   // linearisation or evaluation because the zenith branch of a plot could
-  // not be decided (batch/zenith_branch.h). 0 for the other formulations
+  // not be decided (residuals/zenith_branch.h). 0 for the other formulations
   // (the ML residual compares directions: nothing to decide).
   int zenith_undecidable_groups() const;
   int single_radar_groups() const { return single_radar_groups_; }

@@ -24,9 +24,10 @@
 #include "batch/batch_problem.h"
 #include "batch/calibrate.h"
 #include "batch/formulation_choice.h"
-#include "batch/validation.h"
+#include "io/validation.h"
 #include "data/plot.h"
 #include "data/reference.h"
+#include "data/reference_geometry.h"
 #include "data/sensors.h"
 #include "report/report.h"
 
@@ -103,7 +104,7 @@ struct CalibrationRun {
 
 // The calibration of plots and sensors already in memory (read by
 // ReadPlotLog/ReadSensors, or built from columns: io/plot_columns.h):
-// validation (batch/validation.h), the formulation's choice, the truth,
+// validation (io/validation.h), the formulation's choice, the truth,
 // limits and reference read from options' paths, the solve, the stability
 // windows, the report. options.plots_path and sensors_path name the inputs
 // in messages and in the report. InputError / UsageError as the command's.
@@ -112,13 +113,6 @@ CalibrationRun RunCalibration(const CalibrateOptions& options, const PlotLog& lo
 // Runs the command; prints the human-readable output to `out`. Returns the
 // process exit code (0, or 1 when the solver did not converge).
 int CalibrateImpl(const CalibrateOptions& options, std::ostream& out);
-
-// The reports of a reference log as the trajectory formulation uses them
-// (ECEF, ENU rotation at the reported position). Reports of a target the
-// plot log has no plots of (ADS-B of an aircraft no radar saw) tie nothing:
-// they are skipped and counted per target id in *without_plots (when given).
-std::vector<ReferencePoint> ReferencePoints(const ReferenceLog& log, const CalibrationData& data,
-                                            std::map<std::string, int>* without_plots = nullptr);
 
 }  // namespace radreg
 

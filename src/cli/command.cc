@@ -8,7 +8,7 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
-#include "io/input_error.h"
+#include "util/input_error.h"
 
 DECLARE_bool(help);
 DECLARE_bool(helpfull);
@@ -65,10 +65,6 @@ const std::vector<Command>& Commands() {
       {"version", "print the version", Version},
   };
   return commands;
-}
-
-void RequireFlag(const std::string& flag, const std::string& value) {
-  if (value.empty()) throw UsageError("--" + flag + " is required");
 }
 
 bool ParseCommandFlags(const char* command, const char* own_file,

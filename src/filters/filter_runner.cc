@@ -11,9 +11,9 @@
 
 #include <glog/logging.h>
 
-#include "batch/solve_log.h"
+#include "util/solve_log.h"
 #include "filters/kalman.h"
-#include "io/input_error.h"
+#include "util/input_error.h"
 #include "model/angles.h"
 
 namespace radreg {

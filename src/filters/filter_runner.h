@@ -32,11 +32,11 @@
 
 #include <Eigen/Core>
 
-#include "batch/plot_geometry.h"
+#include "data/plot_geometry.h"
 #include "data/sensors.h"
 #include "filters/registration_models.h"
 #include "filters/srukf.h"
-#include "report/history.h"
+#include "io/history.h"
 
 namespace radreg {
 
@@ -70,7 +70,7 @@ struct FilterOptions {
   SigmaPointParameters sigma_points;  // SRUKF methods only
   GeometryKind geometry = GeometryKind::kFused;
   // The run's log lines (states, timing, ABCM exclusions) at INFO / WARNING
-  // (true) or VLOG(1) (false: inside a study, batch/solve_log.h).
+  // (true) or VLOG(1) (false: inside a study, util/solve_log.h).
   bool log_per_solve = true;
 };
 

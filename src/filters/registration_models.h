@@ -62,10 +62,11 @@
 
 #include <ceres/jet.h>
 #include <Eigen/Core>
+#include <Eigen/LU>
 
-#include "batch/batch_problem.h"
-#include "batch/plot_geometry.h"
-#include "batch/zenith_branch.h"
+#include "model/model_kind.h"
+#include "data/plot_geometry.h"
+#include "residuals/zenith_branch.h"
 #include "data/sensors.h"
 #include "model/bias.h"
 #include "residuals/pairwise_residual.h"
@@ -195,7 +196,7 @@ class ScanMeasurement {
   ScanMeasurement FusedGeometry(const std::vector<BiasVector>& blocks) const;
 
   // The plots near the zenith on their branch at the blocks
-  // (batch/zenith_branch.h): a plot whose report can be the target or its
+  // (residuals/zenith_branch.h): a plot whose report can be the target or its
   // mirror image across the zenith is read as the raw measurement whose
   // inversion is nearer the target the group's other plots imply (the
   // predicted target), an undecidable group is left out and counted in

@@ -5,8 +5,8 @@
 
 #include "io/atomic_file.h"
 #include "io/csv_util.h"
-#include "io/huge_pages.h"
-#include "io/input_error.h"
+#include "util/huge_pages.h"
+#include "util/input_error.h"
 #include "io/plot_row.h"
 
 namespace radreg {

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "batch/calibrate.h"
-#include "batch/validation.h"
+#include "io/validation.h"
 #include "data/plot.h"
 #include "data/truth.h"
 #include "report/limits.h"
@@ -23,7 +23,7 @@ struct ReportContext {
   std::string plots_path;
   std::string sensors_path;
   std::optional<Truth> truth;  // --truth / --at
-  std::optional<ValidationReport> data_checks;  // batch/validation.h, when run
+  std::optional<ValidationReport> data_checks;  // io/validation.h, when run
   // Why the result's formulation (SPEC §5.4 formulation_reason;
   // batch/formulation_choice.h); empty: "given by the caller".
   std::string formulation_reason;

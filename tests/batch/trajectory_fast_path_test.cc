@@ -1,4 +1,4 @@
-// The trajectory formulation's fast path (batch/trajectory_normal_equations.h)
+// The trajectory formulation's fast path (batch/reduced/trajectory_normal_equations.h)
 // against the joint problem Ceres' Schur solver eliminates
 // (BatchOptions::reference_autodiff): the spline basis is the same set of
 // trajectories, the band factorisation solves what the dense one does, and
@@ -10,7 +10,7 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
-#include "batch/band_cholesky.h"
+#include "batch/reduced/band_cholesky.h"
 #include "batch/calibrate.h"
 #include "batch/trajectory_problem.h"
 #include "batch/trajectory_test_support.h"

@@ -17,11 +17,11 @@
 #include <gtest/gtest.h>
 
 #include "support/plot_scene.h"
-#include "batch/ml_normal_equations.h"
-#include "batch/normal_equations.h"
-#include "batch/pairwise_linearisation.h"
-#include "batch/pairwise_normal_equations.h"
-#include "batch/plot_geometry.h"
+#include "batch/reduced/ml_normal_equations.h"
+#include "batch/reduced/normal_equations.h"
+#include "batch/reduced/pairwise_linearisation.h"
+#include "batch/reduced/pairwise_normal_equations.h"
+#include "data/plot_geometry.h"
 #include "geodesy/geodesy.h"
 #include "io/sensors_io.h"
 #include "model/angles.h"
@@ -191,7 +191,7 @@ TEST_P(AnalyticModels, PairwiseJacobiansMatchAutomaticDifferentiation) {
 INSTANTIATE_TEST_SUITE_P(Platforms, AnalyticModels, ::testing::Values(true, false),
                          [](const auto& info) { return info.param ? "stabilized" : "swaying"; });
 
-// The compressed residual reproduces H, g and s (batch/normal_equations.h),
+// The compressed residual reproduces H, g and s (batch/reduced/normal_equations.h),
 // also for a singular H.
 TEST(NormalEquations, CompressionReproducesTheNormalEquations) {
   for (bool singular : {false, true}) {

@@ -20,8 +20,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "batch/plot_geometry.h"
-#include "batch/validation.h"
+#include "data/plot_geometry.h"
+#include "io/validation.h"
 #include "io/plot_log.h"
 #include "io/sensors_io.h"
 #include "sim/simulator.h"
@@ -80,7 +80,7 @@ void BM_ReadPlotLog(benchmark::State& state) { Read(state, false); }
 void BM_ReadPlotLogCold(benchmark::State& state) { Read(state, true); }
 
 // The loading steps after the read, on the same plots (read once): the
-// semantic checks (batch/validation.h) and the per-plot constants and
+// semantic checks (io/validation.h) and the per-plot constants and
 // groups (PrepareCalibrationData); both on the loading threads.
 const PlotLog& LoadedLog() {
   static const PlotLog log = ReadPlotLog(PlotFile());

@@ -1,0 +1,115 @@
+// A deterministic parallel loop for the batch calibrator's fast path.
+//
+// ParallelForChunks(n, threads, f) calls f(c) once for every chunk
+// c = 0 .. n-1 on up to `threads` threads (the calling thread is one of
+// them); chunks are handed out in order from an atomic counter. Callers
+// give every chunk its own output slot and reduce the slots in chunk order
+// afterwards, so the result does not depend on the number of threads or on
+// the scheduling: the same bits with 1 or 8 threads. A chunk is a fixed
+// range of work items (ChunkCount), never "a thread's share".
+//
+// Threads are started per call (tens of microseconds); callers with little
+// work pass threads = 1 or get one chunk and run inline. f must not throw.
+#ifndef RADREG_UTIL_PARALLEL_FOR_H_
+#define RADREG_UTIL_PARALLEL_FOR_H_
+
+#include <algorithm>
+#include <atomic>
+#include <cstddef>
+#include <thread>
+#include <utility>
+#include <vector>
+
+namespace radreg {
+
+// The most threads a --threads flag accepts (a thread pool of 2^31 threads
+// is an overflow, not a request).
+inline constexpr int kMaxThreads = 1024;
+
+// Number of chunks of at most `chunk_size` items covering `items`.
+inline int ChunkCount(long items, long chunk_size) {
+  return static_cast<int>((items + chunk_size - 1) / chunk_size);
+}
+
+template <typename F>
+void ParallelForChunks(int num_chunks, int threads, F&& f) {
+  threads = std::max(1, std::min(threads, num_chunks));
+  if (threads == 1) {
+    for (int c = 0; c < num_chunks; ++c) f(c);
+    return;
+  }
+  std::atomic<int> next{0};
+  auto work = [&]() {
+    for (int c = next.fetch_add(1); c < num_chunks; c = next.fetch_add(1)) f(c);
+  };
+  std::vector<std::thread> pool;
+  pool.reserve(threads - 1);
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+}
+
+// The threads the loading steps (validation, PrepareCalibrationData) use:
+// the machine's cores, at most 8.
+inline int LoadingThreads() {
+  return static_cast<int>(std::clamp<unsigned>(std::thread::hardware_concurrency(), 1, 8));
+}
+
+// Sorts `keys` by `less` on up to two threads: the two halves are sorted
+// on their own threads, then merged from the front on one thread and from
+// the back on the other. `less` must be a strict total order on the keys
+// (no two keys equal, e.g. the item's index as the last field): the sorted
+// order is then unique, so the result is std::sort's, whatever the threads.
+// `scratch` (resized to the keys' size; its old contents are lost) may be
+// kept by the caller across sorts so that its pages are faulted in once.
+template <typename T, typename Less>
+void SortDistinctKeys(std::vector<T>* keys, std::vector<T>* scratch, int threads, Less less) {
+  const size_t n = keys->size();
+  if (threads < 2 || n < (size_t{1} << 15)) {
+    std::sort(keys->begin(), keys->end(), less);
+    return;
+  }
+  T* const data = keys->data();
+  const size_t half = n / 2;
+  {
+    std::thread second([&] { std::sort(data + half, data + n, less); });
+    std::sort(data, data + half, less);
+    second.join();
+  }
+  std::vector<T>& out = *scratch;
+  out.resize(n);
+  const T* const a = data;
+  const T* const b = data + half;
+  const size_t na = half, nb = n - half;
+  const size_t front = n / 2;  // outputs [0, front) from the front, [front, n) from the back
+  std::thread back([&] {
+    size_t i = na, j = nb;  // one past the next element to take
+    for (size_t k = n; k-- > front;) {
+      if (j == 0 || (i > 0 && less(b[j - 1], a[i - 1]))) {
+        out[k] = a[--i];
+      } else {
+        out[k] = b[--j];
+      }
+    }
+  });
+  size_t i = 0, j = 0;
+  for (size_t k = 0; k < front; ++k) {
+    if (j == nb || (i < na && less(a[i], b[j]))) {
+      out[k] = a[i++];
+    } else {
+      out[k] = b[j++];
+    }
+  }
+  back.join();
+  keys->swap(out);
+}
+
+template <typename T, typename Less>
+void SortDistinctKeys(std::vector<T>* keys, int threads, Less less) {
+  std::vector<T> scratch;
+  SortDistinctKeys(keys, &scratch, threads, less);
+}
+
+}  // namespace radreg
+
+#endif  // RADREG_UTIL_PARALLEL_FOR_H_
