@@ -37,13 +37,17 @@ target_include_directories(radreg_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src
 target_link_libraries(radreg_lib PUBLIC Ceres::ceres Eigen3::Eigen
                       ${GeographicLib_LIBRARIES} gflags glog::glog
                       nlohmann_json::nlohmann_json Threads::Threads OpenSSL::Crypto)
-target_compile_definitions(radreg_lib PUBLIC
-  RADREG_VERSION="${PROJECT_VERSION}"
-  RADREG_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# No source path is compiled into the library: the program finds its
+# scripts in its data directory (io/data_files.h), whose place relative to
+# the executable's directory is fixed here (GNUInstallDirs: ../share/radreg).
+include(GNUInstallDirs)
+set(RADREG_DATA_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/radreg)
+file(RELATIVE_PATH RADREG_BIN_TO_DATA ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/radreg)
+target_compile_definitions(radreg_lib PUBLIC RADREG_VERSION="${PROJECT_VERSION}"
+                           PRIVATE RADREG_BIN_TO_DATA="${RADREG_BIN_TO_DATA}")
 
 add_executable(radreg tools/radreg.cc)
 target_link_libraries(radreg PRIVATE radreg_lib)
-install(TARGETS radreg RUNTIME DESTINATION bin)
 
 # The Python module (python/; README "From Python"): pybind11 against
 # Debian's /usr/bin/python3 (not a pyenv/venv python3 on PATH).
@@ -73,13 +77,56 @@ if(RADREG_BUILD_PYTHON)
   install(FILES ${RADREG_PYTHON_FILES} DESTINATION ${RADREG_PYTHON_INSTALL_DIR}/radreg)
 endif()
 
-# The HTML report's script (report/html_report.h): found beside the
-# executable, in share/radreg/ of the build tree or ../share/radreg/ of an
-# installation.
-include(GNUInstallDirs)
-configure_file(tools/render_report.py ${CMAKE_CURRENT_BINARY_DIR}/share/radreg/render_report.py COPYONLY)
+# Installation (GNUInstallDirs; `cmake --install build [--prefix P]`, or the
+# .deb below): the program in bin/, the scripts it runs and the problems in
+# share/radreg/ (the data directory, io/data_files.h), the documentation in
+# share/doc/radreg/ (README.md and BENCHMARKS.md, docs/ beside them so that
+# their links hold). The scripts are also copied into share/radreg/ of the
+# build tree, where the program in the build tree finds them.
+set(RADREG_SCRIPTS tools/render_report.py tools/plot_montecarlo.py)
+foreach(script ${RADREG_SCRIPTS})
+  get_filename_component(script_name ${script} NAME)
+  configure_file(${script} ${CMAKE_CURRENT_BINARY_DIR}/share/radreg/${script_name} COPYONLY)
+endforeach()
 install(TARGETS radreg RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(FILES tools/render_report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/radreg)
+install(FILES ${RADREG_SCRIPTS} DESTINATION ${RADREG_DATA_INSTALL_DIR})
+file(GLOB RADREG_PROBLEMS CONFIGURE_DEPENDS problems/*.json)
+install(FILES ${RADREG_PROBLEMS} DESTINATION ${RADREG_DATA_INSTALL_DIR}/problems)
+install(FILES README.md BENCHMARKS.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+file(GLOB RADREG_DOCS CONFIGURE_DEPENDS docs/*.md docs/*.png)
+install(FILES ${RADREG_DOCS} DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
+
+# The Debian package: `cpack -G DEB --config build/CPackConfig.cmake` makes
+# radreg_<version>_<arch>.deb (prefix /usr). Its Depends are the shared
+# libraries the program and the Python module link (Ceres, glog, gflags,
+# GeographicLib, OpenSSL, libstdc++ ...), found by dpkg-shlibdeps (dpkg-dev),
+# plus python3 (the figure scripts; the module is built for this minor
+# version); matplotlib (the HTML report, the Monte Carlo figures) is
+# recommended, which apt installs by default. tools/package_check.sh checks
+# it in CI.
+# `install` (and so cpack) does not build `all` first, the tests included:
+# what it installs is built by `cmake --build build --target radreg
+# radreg_python` (or the full build).
+set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
+set(CPACK_PACKAGE_NAME radreg)
+set(CPACK_PACKAGE_VENDOR "radreg")
+set(CPACK_PACKAGE_CONTACT "radreg maintainers <maintainers@users.noreply.radreg.example>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "registration (bias calibration) of mobile 3-D radars")
+set(CPACK_PACKAGE_DESCRIPTION
+    "radreg estimates the range, azimuth and elevation biases and the platform attitude biases of mobile 3-D radars from their plots of common targets, and simulates and studies such problems (Monte Carlo).")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(RADREG_DEB_DEPENDS "python3")
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3-matplotlib")
+if(RADREG_BUILD_PYTHON)
+  math(EXPR RADREG_PYTHON_NEXT_MINOR "${Python3_VERSION_MINOR} + 1")
+  set(RADREG_DEB_DEPENDS "python3 (>= ${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}), python3 (<< ${Python3_VERSION_MAJOR}.${RADREG_PYTHON_NEXT_MINOR}), python3-numpy")
+  set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3-matplotlib, python3-pandas")
+endif()
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "${RADREG_DEB_DEPENDS}")
+include(CPack)
 
 if(RADREG_BUILD_TESTS)
   enable_testing()
@@ -91,8 +138,10 @@ if(RADREG_BUILD_TESTS)
     add_executable(${test_name} ${test_source})
     target_link_libraries(${test_name} PRIVATE radreg_lib GTest::gtest GTest::gmock GTest::gtest_main)
     target_include_directories(${test_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+    # The tests find their data in the source tree (RADREG_SOURCE_DIR); the
+    # program and the library know no source path.
     target_compile_definitions(${test_name} PRIVATE
-      RADREG_BINARY="$<TARGET_FILE:radreg>")
+      RADREG_BINARY="$<TARGET_FILE:radreg>" RADREG_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
     add_dependencies(${test_name} radreg)
     gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60
                          PROPERTIES ENVIRONMENT "GLOG_minloglevel=2")
@@ -114,6 +163,7 @@ if(RADREG_BUILD_BENCHMARKS)
     get_filename_component(bench_name ${bench_source} NAME_WE)
     add_executable(${bench_name} ${bench_source})
     target_link_libraries(${bench_name} PRIVATE radreg_lib benchmark::benchmark)
+    target_compile_definitions(${bench_name} PRIVATE RADREG_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endforeach()
 endif()
 

@@ -7,6 +7,8 @@
 #   bash tools/install_deps.sh          what building and testing needs
 #   bash tools/install_deps.sh fuzz     also clang-14 and its libFuzzer and
 #                                       sanitizer runtimes (tools/fuzz.sh)
+#   bash tools/install_deps.sh package  also dpkg-dev (dpkg-shlibdeps) and file,
+#                                       which cpack -G DEB needs (tools/package_check.sh)
 set -euo pipefail
 packages=(libceres-dev libeigen3-dev libgeographiclib-dev libgflags-dev
           libgoogle-glog-dev nlohmann-json3-dev libfccp-dev
@@ -15,7 +17,8 @@ packages=(libceres-dev libeigen3-dev libgeographiclib-dev libgflags-dev
 for extra in "$@"; do
   case "$extra" in
     fuzz) packages+=(clang-14 libclang-rt-14-dev) ;;
-    *) echo "install_deps: unknown argument '$extra' (known: fuzz)" >&2; exit 2 ;;
+    package) packages+=(dpkg-dev file) ;;
+    *) echo "install_deps: unknown argument '$extra' (known: fuzz, package)" >&2; exit 2 ;;
   esac
 done
 missing=()

@@ -23,6 +23,7 @@
 #include "cli/common_flags.h"
 #include "cli/output_paths.h"
 #include "io/atomic_file.h"
+#include "io/data_files.h"
 #include "io/json_util.h"
 #include "io/input_error.h"
 #include "io/sensors_io.h"
@@ -44,7 +45,8 @@ DEFINE_string(filter_geometry, "measured",
               "fused target position (radreg's corrected filters): measured | fused.");
 DEFINE_bool(figures, true, "Make the PNG figures with tools/plot_montecarlo.py (needs python3-matplotlib).");
 DEFINE_string(python, "/usr/bin/python3", "The Python interpreter that has matplotlib (Debian's).");
-DEFINE_string(plot_script, RADREG_SOURCE_DIR "/tools/plot_montecarlo.py", "The figure script.");
+DEFINE_string(plot_script, "",
+              "The figure script (default: plot_montecarlo.py of radreg's data directory, share/radreg/).");
 
 namespace radreg {
 namespace {
@@ -65,7 +67,16 @@ bool MakeFigures(const std::string& dir) {
                << " has no matplotlib (apt-get install python3-matplotlib), or pass --figures=false";
     return false;
   }
-  const std::string cmd = FLAGS_python + " " + FLAGS_plot_script + " " + dir;
+  std::string script = FLAGS_plot_script;
+  if (script.empty()) {
+    try {
+      script = FindDataFile("plot_montecarlo.py", "the Monte Carlo figure script");
+    } catch (const InputError& e) {
+      LOG(ERROR) << "cannot make the figures: " << e.what() << ", or pass --figures=false";
+      return false;
+    }
+  }
+  const std::string cmd = FLAGS_python + " " + script + " " + dir;
   if (std::system(cmd.c_str()) != 0) {
     LOG(ERROR) << "the figure script failed: " << cmd;
     return false;

@@ -22,6 +22,7 @@
 
 #include "geodesy/geodesy.h"
 #include "io/atomic_file.h"
+#include "io/data_files.h"
 #include "io/input_error.h"
 #include "io/json_util.h"
 #include "batch/calibrate.h"
@@ -114,12 +115,6 @@ std::pair<std::string, int> SplitBiasName(const std::string& name) {
 }
 
 ordered_json Stats(const ResidualStats& s) { return {{"n", s.n}, {"mean", s.mean}, {"std", s.std}}; }
-
-std::string ExecutableDir() {
-  std::error_code ec;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string() : exe.parent_path().string();
-}
 
 std::string LastLines(const std::string& text, int lines) {
   size_t pos = text.size();
@@ -450,18 +445,7 @@ ordered_json FigureDataToJson(const HtmlReportInput& input, const PlotLog& log, 
   return j;
 }
 
-std::string FindRenderScript() {
-  const std::string dir = ExecutableDir();
-  std::vector<std::string> tried;
-  for (const char* rel : {"/../share/radreg/render_report.py", "/share/radreg/render_report.py"}) {
-    const std::string p = dir + rel;
-    tried.push_back(p);
-    struct stat st;
-    if (stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode)) return std::filesystem::path(p).lexically_normal();
-  }
-  throw InputError("the HTML report's script render_report.py is not installed (looked in " + Join(tried) +
-                   "): reinstall radreg (cmake --install)");
-}
+std::string FindRenderScript() { return FindDataFile("render_report.py", "the HTML report's script"); }
 
 void WriteHtmlReport(const std::string& html_path, const HtmlReportInput& input, const PlotLog& log,
                      const Sensors& sensors, const CalibrationData& data) {

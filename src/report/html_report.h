@@ -86,9 +86,10 @@ HtmlReportInput ReportForHtml(const nlohmann::ordered_json& report, const std::s
 nlohmann::ordered_json FigureDataToJson(const HtmlReportInput& input, const PlotLog& log, const Sensors& sensors,
                                         const CalibrationData& data, const FigureData& figures);
 
-// The installed or build-tree tools/render_report.py: beside the
-// executable in ../share/radreg/ (installed) or share/radreg/ (build tree).
-// InputError listing the places looked in when neither has it.
+// The installed or build-tree tools/render_report.py, in radreg's data
+// directory (io/data_files.h: ../share/radreg/ of the executable's directory
+// when installed, share/radreg/ beside it in the build tree). InputError
+// listing the places looked in when neither has it.
 std::string FindRenderScript();
 
 // Debian's interpreter (the one with python3-matplotlib); a pyenv shim

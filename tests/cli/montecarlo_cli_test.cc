@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -87,6 +88,36 @@ TEST(MonteCarloCli, GlogLinesDoNotGrowWithTheRuns) {
             0)
       << err;
   EXPECT_NE(err.find("Ceres Solver Report"), std::string::npos) << err;
+}
+
+// The figure script is found in radreg's data directory beside the
+// executable (share/radreg/ of the build tree here, io/data_files.h), not
+// in the source tree: a copy of the program alone says where it looked and
+// exits 1 after writing the study's numbers.
+TEST(MonteCarloCli, FigureScriptComesFromTheDataDirectory) {
+  TempDir tmp;
+  const std::string problem = ShortProblem(tmp);
+  const std::string args = " montecarlo --problem " + problem + " --runs 2 --checkpoint_every 5 --threads 1" +
+                           " --estimators batch-ml-rotation --out ";
+  const std::string err = tmp.Sub("stderr.txt");
+  ASSERT_EQ(std::system(("MPLBACKEND=Agg " + std::string(RADREG_BINARY) + args + tmp.Sub("built") + " >/dev/null 2>" +
+                         err).c_str()),
+            0)
+      << ReadBytes(err);
+  EXPECT_TRUE(std::filesystem::exists(tmp.Sub("built/fig7_elevation.png"))) << ReadBytes(err);
+
+  const std::string alone = tmp.Sub("alone");
+  std::filesystem::create_directories(alone);
+  std::filesystem::copy_file(RADREG_BINARY, alone + "/radreg");
+  const int status = std::system((alone + "/radreg" + args + tmp.Sub("copied") + " >/dev/null 2>" + err).c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  EXPECT_NE(ReadBytes(err).find("the Monte Carlo figure script plot_montecarlo.py is not installed (looked in " +
+                                tmp.Sub("share/radreg/plot_montecarlo.py") + ", " + alone +
+                                "/share/radreg/plot_montecarlo.py)"),
+            std::string::npos)
+      << ReadBytes(err);
+  EXPECT_TRUE(std::filesystem::exists(tmp.Sub("copied/summary.csv")));
+  EXPECT_FALSE(std::filesystem::exists(tmp.Sub("copied/fig7_elevation.png")));
 }
 
 }  // namespace
