@@ -5,7 +5,7 @@
 // Eigen has dense and general sparse Cholesky but no band one; this is the
 // textbook column algorithm (Golub & Van Loan, Matrix Computations, 4th ed.,
 // Algorithm 4.3.5), checked against Eigen's dense LLT in
-// tests/batch/band_cholesky_test.cc.
+// tests/batch/trajectory_fast_path_test.cc (BandMatrix.SolvesAsDenseCholesky).
 #ifndef RADREG_BATCH_BAND_CHOLESKY_H_
 #define RADREG_BATCH_BAND_CHOLESKY_H_
 
