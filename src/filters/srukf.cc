@@ -37,25 +37,19 @@ UnscentedWeights ComputeUnscentedWeights(int augmented_dimension, const SigmaPoi
 
 void CholeskyRankOne(Eigen::MatrixXd* lower, Eigen::VectorXd v, double weight) {
   Eigen::MatrixXd& l = *lower;
-  const int n = static_cast<int>(l.rows());
   if (weight == 0.0) return;
-  const double sign = weight > 0.0 ? 1.0 : -1.0;
-  v *= std::sqrt(std::abs(weight));
-  for (int k = 0; k < n; ++k) {
-    const double lkk = l(k, k);
-    const double r2 = lkk * lkk + sign * v[k] * v[k];
-    if (!(r2 > 0.0) || !std::isfinite(r2) || !(lkk > 0.0)) {
-      throw FilterDivergence(std::string("Cholesky rank-one ") + (sign > 0 ? "update" : "downdate") +
-                             ": the result is not positive definite (pivot " + std::to_string(k) +
-                             ")");
-    }
-    const double r = std::sqrt(r2);
-    const double c = r / lkk, s = v[k] / lkk;
-    l(k, k) = r;
-    for (int i = k + 1; i < n; ++i) {
-      l(i, k) = (l(i, k) + sign * s * v[i]) / c;
-      v[i] = c * v[i] - s * l(i, k);
-    }
+  // Eigen's own rank-one modification of a lower factor in place (the one
+  // behind LLT::rankUpdate; Givens rotations for an update, the
+  // Gill-Golub-Murray-Saunders recurrence for a downdate). It returns the
+  // failing pivot when a downdate's pivot would be <= 0; a NaN or infinite
+  // pivot is caught by the check after it.
+  const Eigen::Index failed = Eigen::internal::llt_inplace<double, Eigen::Lower>::rankUpdate(l, v, weight);
+  Eigen::Index bad = failed;
+  for (Eigen::Index k = 0; bad < 0 && k < l.rows(); ++k)
+    if (!(l(k, k) > 0.0) || !std::isfinite(l(k, k))) bad = k;
+  if (bad >= 0) {
+    throw FilterDivergence(std::string("Cholesky rank-one ") + (weight > 0 ? "update" : "downdate") +
+                           ": the result is not positive definite (pivot " + std::to_string(bad) + ")");
   }
 }
 

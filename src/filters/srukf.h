@@ -19,9 +19,10 @@
 //     U = K S_z (P ← P − K P_zz Kᵀ), by CholeskyRankOne below;
 //   - a prediction with process noise Q = S_q S_qᵀ is Rᵀ from a QR of
 //     [S, S_q]ᵀ.
-// CholeskyRankOne is written here (the LINPACK/Golub-Van Loan rotation
-// form); Eigen 3.4's LLT::rankUpdate does the same on an LLT object whose
-// factor cannot be set from outside, so it is not used.
+// CholeskyRankOne is Eigen 3.4's rank-one modification of a Cholesky
+// factor (internal::llt_inplace<double, Lower>::rankUpdate, the function
+// behind LLT::rankUpdate, called on the factor itself because an LLT
+// object's factor cannot be set from outside) with radreg's error.
 //
 // Measurement noise entering the measurement function non-additively (the
 // registration's noise w enters h(β, w), eq. 10) is handled by augmenting

@@ -57,6 +57,14 @@ TEST(CholeskyRankOne, DowndateBeyondPositiveDefiniteThrows) {
   EXPECT_THROW(CholeskyRankOne(&l, Eigen::Vector3d(1, 0, 0), -2.0), FilterDivergence);
 }
 
+// Eigen's rank update does not flag a NaN: the factor's diagonal is checked.
+TEST(CholeskyRankOne, NotFiniteThrows) {
+  for (const double weight : {1.0, -0.5}) {
+    Eigen::MatrixXd l = Eigen::MatrixXd::Identity(3, 3);
+    EXPECT_THROW(CholeskyRankOne(&l, Eigen::Vector3d(0.1, std::nan(""), 0.2), weight), FilterDivergence) << weight;
+  }
+}
+
 TEST(LowerFactorOfProduct, IsTheCholeskyFactorOfAAt) {
   std::mt19937_64 rng(2);
   Eigen::MatrixXd a(4, 9);
