@@ -323,7 +323,7 @@ int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
   const CalibrationResult& result = run.result;
   const nlohmann::json& report = run.report;
   if (options.report_path == "-") {
-    std::cout << report.dump(2) << "\n";
+    out << report.dump(2) << "\n";
   } else if (!options.report_path.empty()) {
     WriteReport(options.report_path, report);
   }

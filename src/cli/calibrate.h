@@ -109,8 +109,10 @@ struct CalibrationRun {
 // in messages and in the report. InputError / UsageError as the command's.
 CalibrationRun RunCalibration(const CalibrateOptions& options, const PlotLog& log, const Sensors& sensors);
 
-// Runs the command; prints the human-readable output to `out`. Returns the
-// process exit code (0, or 1 when the solver did not converge).
+// Runs the command; prints the human-readable output to `out`, or with
+// report_path "-" the JSON report to `out` and the human-readable output to
+// standard error. Returns the process exit code (0, or 1 when the solver did
+// not converge).
 int CalibrateImpl(const CalibrateOptions& options, std::ostream& out);
 
 // The reports of a reference log as the trajectory formulation uses them
