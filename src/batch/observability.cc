@@ -149,15 +149,33 @@ std::string Explain(bool null, const ParameterSpace& s, const Eigen::VectorXd& y
           "(pitch and roll of all radars moving together, the target positions turning with "
           "them): relative registration only sees how the radars disagree, not a turn of the "
           "whole picture";
-      const Eigen::Vector3d baseline = radars[1].mean_ecef - radars[0].mean_ecef;
-      if (baseline.norm() > 0) {
-        const double c = std::min(1.0, std::abs(axis.dot(baseline.normalized())));
-        out += "; the axis is " + Fmt("%.1f", std::acos(c) * kRadToDeg) + "° from the baseline " +
-               s.radar_ids[0] + "-" + s.radar_ids[1];
-        if (std::acos(c) * kRadToDeg < 10.0)
+      // The axis against every baseline: a rotation about the line through
+      // two radars leaves their lines of sight meeting where they did; it is
+      // that symmetry only when every baseline lies along the axis (the
+      // radars on one line), and a radar off the line breaks it.
+      std::string angles_text;
+      int baselines = 0, along = 0;
+      const size_t n_radars = std::min(radars.size(), s.radar_ids.size());
+      for (size_t a = 0; a < n_radars; ++a) {
+        for (size_t b = a + 1; b < n_radars; ++b) {
+          const Eigen::Vector3d baseline = radars[b].mean_ecef - radars[a].mean_ecef;
+          if (!(baseline.norm() > 0)) continue;
+          const double c = std::min(1.0, std::abs(axis.dot(baseline.normalized())));
+          const double deg = std::acos(c) * kRadToDeg;
+          angles_text += std::string(baselines++ ? ", " : "") + Fmt("%.1f", deg) + "° from the baseline " +
+                         s.radar_ids[a] + "-" + s.radar_ids[b];
+          along += deg < 10.0;
+        }
+      }
+      if (baselines > 0) {
+        out += "; the axis is " + angles_text;
+        if (along == baselines)
           out += " (a rotation about the line through the radars leaves every line of sight "
                  "meeting where it did; only the radars' motion and the Earth's curvature "
                  "break the symmetry)";
+        else if (along > 0)
+          out += " (a rotation about the line through two radars leaves their lines of sight "
+                 "meeting where they did; the radars off that line break the symmetry)";
       }
       return out + ".";
     }

@@ -117,5 +117,49 @@ TEST(Observability, FixedParametersAreNotInTheSpace) {
   EXPECT_TRUE(o.null_space.empty());
 }
 
+// A rigid rotation common to three radars (every pitch alike: the same
+// small turn about East, the ENU frames taken equal to ECEF) is explained
+// against every baseline, not only the first two radars'.
+std::string CommonRotationExplanation(const std::vector<Eigen::Vector3d>& positions) {
+  const ParameterSpace s = ParameterSpace::Free({"R1", "R2", "R3"}, {{}, {}, {}});
+  std::srand(7);
+  Eigen::MatrixXd j = Eigen::MatrixXd::Random(120, s.size());
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(s.size());
+  for (int r = 0; r < 3; ++r) v[s.Find(r, kPitch)] = 1.0;
+  v.normalize();
+  j -= (j * v) * v.transpose();  // the data do not see v
+  std::vector<RadarContext> radars(3);
+  for (int r = 0; r < 3; ++r) radars[r].mean_ecef = positions[r];
+  const Observability o = AnalyzeObservability(j.transpose() * j, s, radars);
+  EXPECT_EQ(o.rank, s.size() - 1);
+  if (o.null_space.size() != 1u) {
+    ADD_FAILURE() << o.null_space.size() << " null directions";
+    return "";
+  }
+  return o.null_space[0].explanation;
+}
+
+TEST(Observability, CommonRotationOfThreeRadarsUsesEveryBaseline) {
+  // R3 off the R1-R2 line along the axis: that pair alone would call it the
+  // rotation about the line through the radars.
+  const std::string off = CommonRotationExplanation(
+      {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(20e3, 0, 0), Eigen::Vector3d(0, 20e3, 0)});
+  EXPECT_NE(off.find("common rotation"), std::string::npos) << off;
+  EXPECT_NE(off.find("the axis is 0.0° from the baseline R1-R2, 90.0° from the baseline R1-R3, 45.0° from the "
+                     "baseline R2-R3"),
+            std::string::npos)
+      << off;
+  EXPECT_NE(off.find("the radars off that line break the symmetry"), std::string::npos) << off;
+  EXPECT_EQ(off.find("the line through the radars leaves every line of sight"), std::string::npos) << off;
+
+  // All three on one line along the axis: the symmetry holds for every pair.
+  const std::string on = CommonRotationExplanation(
+      {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(20e3, 0, 0), Eigen::Vector3d(-15e3, 0, 0)});
+  EXPECT_NE(on.find("0.0° from the baseline R1-R2, 0.0° from the baseline R1-R3, 0.0° from the baseline R2-R3 "
+                    "(a rotation about the line through the radars leaves every line of sight"),
+            std::string::npos)
+      << on;
+}
+
 }  // namespace
 }  // namespace radreg
