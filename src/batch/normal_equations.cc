@@ -50,9 +50,10 @@ bool CompressedResidual(const NormalEquations& ne, const std::vector<int>& block
   const Eigen::VectorXd scaled_g = d.cwiseProduct(ne.jtr);
   Eigen::VectorXd top = Eigen::VectorXd::Zero(n);
   Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(n, n);  // Fᵀ = Λ^1/2 Vᵀ D⁻¹
+  const double lambda_max = n > 0 ? eig.eigenvalues()[n - 1] : 0.0;  // ascending
   for (int i = 0; i < n; ++i) {
     const double lambda = eig.eigenvalues()[i];
-    if (!(lambda > 0.0)) continue;
+    if (IsNullEigenvalue(lambda, lambda_max, n)) continue;
     const double root = std::sqrt(lambda);
     top[i] = eig.eigenvectors().col(i).dot(scaled_g) / root;
     rows.row(i) = root * eig.eigenvectors().col(i).transpose() * d.cwiseInverse().asDiagonal();

@@ -14,7 +14,11 @@
 //
 // with F = D⁻¹ V Λ^1/2 from the eigen-decomposition of the Jacobi-scaled
 // D H D = V Λ Vᵀ, D = diag(H)^-1/2 (F⁺ g = Λ^-1/2 Vᵀ D g; an eigenvalue
-// <= 0 — rounding of an exactly singular H — drops its row; scaled, the
+// λ <= n ε λmax (IsNullEigenvalue) drops its row: the symmetric eigensolver's
+// error on each eigenvalue is O(ε λmax), so such a λ — an exactly singular
+// H's zero, or a direction the data determine to 1e-18 of the best one —
+// is rounding, of either sign, and keeping it would add a made-up curvature
+// sqrt(λ) and a component Λ^-1/2 vᵀ D g of pure noise; scaled, the
 // decomposition's rounding follows the problem's conditioning, not its
 // units').
 // Then ∂ρᵀ∂ρ = H, ∂ρᵀρ = g (g is in the range of H) and |ρ|² = s, so for every
@@ -34,6 +38,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -76,6 +81,14 @@ struct NormalEquationSums {
 
 // The sum of the chunks, in order; H symmetric (upper blocks mirrored).
 NormalEquations Reduce(const std::vector<NormalEquationSums>& chunks, int slots, bool jacobians);
+
+// The relative cut of the compression: an eigenvalue of the n x n scaled
+// D H D at or below n ε λmax (ε = DBL_EPSILON; the rank rule of LAPACK's and
+// NumPy's matrix_rank) is a null direction. Every eigenvalue is null when
+// λmax <= 0.
+inline bool IsNullEigenvalue(double lambda, double lambda_max, int n) {
+  return !(lambda_max > 0.0) || !(lambda > n * std::numeric_limits<double>::epsilon() * lambda_max);
+}
 
 // Writes ρ (n + 1) and, where jacobians[slot] is non-null, ∂ρ/∂β_slot
 // ((n + 1) x 7, row-major) for the normal equations of `slots` bias blocks.
