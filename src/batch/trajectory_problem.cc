@@ -13,6 +13,7 @@
 
 #include "batch/problem_blocks.h"
 #include "batch/solve_log.h"
+#include "geodesy/geodesy.h"
 #include "io/input_error.h"
 #include "model/angles.h"
 #include "residuals/plot_models.h"
@@ -253,9 +254,9 @@ TrajectoryProblem::TrajectoryProblem(const CalibrationData& data, const Sensors&
         RadarTrack::Sample s;
         s.time_s = g.time_s;
         s.ecef_relative = g.radar_ecef - frame_.origin_ecef;
-        // The Up column of T(L, λ) is (cos L cos λ, cos L sin λ, sin L).
-        s.lat_rad = std::asin(std::clamp(g.ecef_from_enu(2, 2), -1.0, 1.0));
-        s.lon_rad = std::atan2(g.ecef_from_enu(1, 2), g.ecef_from_enu(0, 2));
+        const Geodetic position = GeodeticFromEcef(g.radar_ecef);
+        s.lat_rad = DegToRad(position.lat_deg);
+        s.lon_rad = DegToRad(position.lon_deg);
         s.heading = g.attitude.heading;
         s.pitch = g.attitude.pitch;
         s.roll = g.attitude.roll;

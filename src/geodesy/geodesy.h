@@ -68,6 +68,31 @@ void LatLonFromEcef(const Eigen::Matrix<T, 3, 1>& ecef, const T& lat_guess, cons
 // Geocentric::Forward rotation matrix M (v_ecef = M v_enu).
 Eigen::Matrix3d EcefFromEnuRotation(const Geodetic& g);
 
+// The same T(L, λ) from geodetic latitude and longitude in radians, for any
+// scalar type (a residual functor's Jets; GeographicLib is doubles only):
+//   T = [ -sin λ   -sin L cos λ   cos L cos λ ]
+//       [  cos λ   -sin L sin λ   cos L sin λ ]
+//       [  0        cos L          sin L      ]
+// Equal to the GeographicLib one at doubles to rounding
+// (tests/geodesy/geodesy_test.cc).
+template <typename T>
+Eigen::Matrix<T, 3, 3> EcefFromEnuRotation(const T& lat_rad, const T& lon_rad) {
+  using std::cos;
+  using std::sin;
+  const T sl = sin(lat_rad), cl = cos(lat_rad), so = sin(lon_rad), co = cos(lon_rad);
+  Eigen::Matrix<T, 3, 3> m;
+  m(0, 0) = -so;
+  m(0, 1) = -sl * co;
+  m(0, 2) = cl * co;
+  m(1, 0) = co;
+  m(1, 1) = -sl * so;
+  m(1, 2) = cl * so;
+  m(2, 0) = T(0.0);
+  m(2, 1) = cl;
+  m(2, 2) = sl;
+  return m;
+}
+
 // A local ENU frame at an origin (e.g. the fusion centre, or a ship's
 // initial position), wrapping GeographicLib::LocalCartesian.
 class LocalEnuFrame {

@@ -35,7 +35,8 @@
 // interval) the error at a time δ from a sample is ≲ |Δa| h δ / 4 (h the
 // sample spacing, Δa the acceleration jump). Beyond the first and last
 // samples it extends linearly with the end slope. T(L, λ) is eq. 8 at the
-// latitude and longitude of the interpolated position (LatLonFromEcef).
+// latitude and longitude of the interpolated position (LatLonFromEcef and
+// EcefFromEnuRotation of geodesy/geodesy.h, templated for the Jets).
 #ifndef RADREG_RESIDUALS_TRAJECTORY_H_
 #define RADREG_RESIDUALS_TRAJECTORY_H_
 
@@ -193,25 +194,6 @@ class WhiteAccelerationGrid {
   int intervals_ = 1;
 };
 
-// T(L, λ) of eq. 8 from latitude and longitude (radians), for any scalar.
-template <typename T>
-Mat3<T> EcefFromEnuRotationAt(const T& lat, const T& lon) {
-  using std::cos;
-  using std::sin;
-  const T sl = sin(lat), cl = cos(lat), so = sin(lon), co = cos(lon);
-  Mat3<T> m;
-  m(0, 0) = -so;
-  m(0, 1) = -sl * co;
-  m(0, 2) = cl * co;
-  m(1, 0) = co;
-  m(1, 1) = -sl * so;
-  m(1, 2) = cl * so;
-  m(2, 0) = T(0.0);
-  m(2, 1) = cl;
-  m(2, 2) = sl;
-  return m;
-}
-
 class RadarTrack {
  public:
   // One INS record: position relative to the track's origin (ECEF, m),
@@ -265,7 +247,7 @@ class RadarTrack {
     // latitude is the iteration's start.
     T lat, lon;
     LatLonFromEcef(Vec3<T>(*ecef_relative + origin_ecef_.cast<T>()), v[3], v[4], &lat, &lon);
-    *ecef_from_enu = EcefFromEnuRotationAt(lat, lon);
+    *ecef_from_enu = EcefFromEnuRotation(lat, lon);  // eq. 8, geodesy/geodesy.h
     for (int c = 0; c < 3; ++c) attitude[c] = v[5 + c];
   }
 

@@ -402,7 +402,7 @@ TEST(Trajectory, NoiseFreeRecoveryAcrossTheNorthPole) {
       double v[RadarTrack::kChannels];
       track.Interpolate(t, v);
       worst_new = std::max(worst_new, (frame - exact).norm());
-      worst_lat_lon = std::max(worst_lat_lon, (EcefFromEnuRotationAt(v[3], v[4]) - exact).norm());
+      worst_lat_lon = std::max(worst_lat_lon, (EcefFromEnuRotation(v[3], v[4]) - exact).norm());
     }
     EXPECT_LT(worst_new, 1e-9);
     EXPECT_GT(worst_lat_lon, 1e-2);  // what the old interpolation did

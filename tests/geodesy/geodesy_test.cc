@@ -20,6 +20,15 @@ TEST(Geodesy, RotationMatchesEquation8) {
         std::cos(l), -std::sin(L) * std::sin(l), std::cos(L) * std::sin(l),    //
         0.0, std::cos(L), std::sin(L);
     EXPECT_LT((EcefFromEnuRotation(g) - t).cwiseAbs().maxCoeff(), 1e-15);
+    // The templated one (the trajectory residual's, on Jets) is the same
+    // matrix, its derivative that of the formula.
+    EXPECT_LT((EcefFromEnuRotation(L, l) - EcefFromEnuRotation(g)).cwiseAbs().maxCoeff(), 1e-15);
+    using J = ceres::Jet<double, 2>;
+    const Eigen::Matrix<J, 3, 3> tj = EcefFromEnuRotation(J(L, 0), J(l, 1));
+    EXPECT_EQ(tj(0, 2).a, std::cos(L) * std::cos(l));
+    EXPECT_NEAR(tj(0, 2).v[0], -std::sin(L) * std::cos(l), 1e-15);
+    EXPECT_NEAR(tj(0, 2).v[1], -std::cos(L) * std::sin(l), 1e-15);
+    EXPECT_NEAR(tj(2, 2).v[0], std::cos(L), 1e-15);
   }
 }
 
