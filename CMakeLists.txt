@@ -186,6 +186,7 @@ if(RADREG_BUILD_FUZZERS)
   target_link_libraries(radreg_fuzz_lib PUBLIC Ceres::ceres Eigen3::Eigen ${GeographicLib_LIBRARIES} glog::glog
                         nlohmann_json::nlohmann_json Threads::Threads)
   target_compile_options(radreg_fuzz_lib PRIVATE ${RADREG_FUZZ_SANITIZERS} -fsanitize=fuzzer-no-link)
+  target_compile_definitions(radreg_fuzz_lib PRIVATE RADREG_BIN_TO_DATA="${RADREG_BIN_TO_DATA}")  # io/data_files.cc
   file(GLOB RADREG_FUZZERS CONFIGURE_DEPENDS tools/fuzz/*_fuzzer.cc)
   foreach(fuzzer_source ${RADREG_FUZZERS})
     get_filename_component(fuzzer_name ${fuzzer_source} NAME_WE)
