@@ -11,6 +11,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -98,9 +99,9 @@ double QuantityValue(Quantity q, const BiasVector& b, double mean_range_m) {
   return v;
 }
 
-// Std of a quantity from a covariance over free parameters; -1 if not
-// determined, 0 if it involves only fixed biases.
-double QuantityStd(Quantity q, int radar, double mean_range_m, const ParameterSpace& space,
+// Std of a quantity from a covariance over free parameters; none if not
+// determined, 0 if it involves only fixed biases (held exactly).
+std::optional<double> QuantityStd(Quantity q, int radar, double mean_range_m, const ParameterSpace& space,
                    const PosteriorCovariance& cov) {
   const BiasVector c = QuantityCoefficients(q, mean_range_m);
   Eigen::VectorXd v = Eigen::VectorXd::Zero(space.size());
@@ -110,8 +111,7 @@ double QuantityStd(Quantity q, int radar, double mean_range_m, const ParameterSp
     if (i >= 0 && c[b] != 0.0) v[i] = c[b], any = true;
   }
   if (!any) return 0.0;
-  const auto s = cov.Std(v);
-  return s ? *s : -1.0;
+  return cov.Std(v);
 }
 
 // Plots of scans 1..k (scan index round(t / T) < k).
@@ -183,7 +183,7 @@ Eigen::Vector3d FusedError(const RunContext& c, int k, const std::vector<BiasVec
 void AddFused(const std::string& estimator, int k, const Eigen::Vector3d& e, const char* prefix,
               std::vector<RunRow>* rows) {
   const char* axes[3] = {"x_m", "y_m", "z_m"};
-  for (int a = 0; a < 3; ++a) rows->push_back({estimator, k, std::string(prefix) + "." + axes[a], e[a], -1.0});
+  for (int a = 0; a < 3; ++a) rows->push_back({estimator, k, std::string(prefix) + "." + axes[a], e[a], std::nullopt});
 }
 
 std::vector<BiasVector> TrueBiases(const RunContext& c) {
@@ -205,7 +205,7 @@ std::vector<double> TrueTimeOffsets(const RunContext& c) {
 }
 
 void QuantityRows(const std::string& estimator, int k, const RunContext& c,
-                  const std::vector<BiasVector>& estimate, const std::function<double(Quantity, int)>& std_of,
+                  const std::vector<BiasVector>& estimate, const std::function<std::optional<double>(Quantity, int)>& std_of,
                   std::vector<RunRow>* rows) {
   const std::vector<BiasVector> truth = TrueBiases(c);
   for (size_t r = 0; r < c.full.radar_ids.size(); ++r) {
@@ -243,10 +243,10 @@ void BatchRows(const std::string& estimator, Formulation f, ModelKind m, const R
       // The ABCM's model error at the final solution (batch/model_error.h):
       // not quantities, summarised apart in summary.md.
       const ModelError& me = *res.model_error;
-      rows->push_back({estimator, k, kModelErrorShiftRow, me.max_shift_sigma, -1.0});
+      rows->push_back({estimator, k, kModelErrorShiftRow, me.max_shift_sigma, std::nullopt});
       rows->push_back({estimator, k, kModelErrorWarnedRow, me.max_shift_sigma > kModelErrorWarningSigma ? 1.0 : 0.0,
-                       -1.0});
-      rows->push_back({estimator, k, kModelErrorPlotRow, me.max_sigma, -1.0});
+                       std::nullopt});
+      rows->push_back({estimator, k, kModelErrorPlotRow, me.max_sigma, std::nullopt});
     }
   }
 }
@@ -260,8 +260,8 @@ void FilterRows(FilterMethod method, const std::string& geometry, const RunConte
   const std::string name = FilterMethodName(method);
   const FilterResult res = RunFilter(c.full, c.run.sensors, o);
   // History rows by scan (0-based) and parameter.
-  std::map<long, std::map<std::string, std::pair<double, double>>> by_scan;
-  for (const HistoryRow& h : res.history) by_scan[h.scan][h.parameter] = {h.value, h.std ? *h.std : -1.0};
+  std::map<long, std::map<std::string, std::pair<double, std::optional<double>>>> by_scan;
+  for (const HistoryRow& h : res.history) by_scan[h.scan][h.parameter] = {h.value, h.std};
   const bool abcm = method == FilterMethod::kAbcmSrukf || method == FilterMethod::kAbcmKf;
   for (const auto& [scan, params] : by_scan) {
     const int k = static_cast<int>(scan) + 1;
@@ -288,7 +288,7 @@ void FilterRows(FilterMethod method, const std::string& geometry, const RunConte
         // A quantity the state lacks (OBEM's pitch and roll) is held at 0:
         // its error is reported, its std is none.
         const double value = it != params.end() ? it->second.first : QuantityValue(q, est[r], rbar);
-        const double s = it != params.end() ? it->second.second : -1.0;
+        const std::optional<double> s = it != params.end() ? it->second.second : std::nullopt;
         rows->push_back({name, k, pname, value - QuantityValue(q, truth[r], rbar), s});
       }
     }
@@ -324,15 +324,14 @@ void TrajectoryQuantityRows(const std::string& estimator, int k, const RunContex
   QuantityRows(estimator, k, c, biases,
                [&](Quantity q, int r) { return QuantityStd(q, r, c.full.mean_range_m[r], space, cov); }, rows);
   const std::vector<double> truth = TrueTimeOffsets(c);
-  // Std of Σ coefficient·Δt (0: only held offsets; -1: undetermined).
-  auto offset_std = [&](const std::vector<std::pair<int, double>>& terms) {
+  // Std of Σ coefficient·Δt (0: only held offsets; none: undetermined).
+  auto offset_std = [&](const std::vector<std::pair<int, double>>& terms) -> std::optional<double> {
     Eigen::VectorXd v = Eigen::VectorXd::Zero(space.size());
     bool any = false;
     for (const auto& [r, w] : terms)
       if (const int i = space.Find(r, kTimeOffset); i >= 0) v[i] = w, any = true;
     if (!any) return 0.0;
-    const auto s = cov.Std(v);
-    return s ? *s : -1.0;
+    return cov.Std(v);
   };
   const std::vector<std::string>& ids = c.full.radar_ids;
   for (size_t r = 0; r < ids.size(); ++r) {
@@ -681,7 +680,7 @@ double ComputeMonteCarloRuns(const Problem& problem, const MonteCarloOptions& op
           os << "estimator,scan,parameter,error,std\n";
           for (const RunRow& r : rows)
             os << r.estimator << "," << r.scan << "," << r.parameter << "," << FormatDouble(r.error) << ","
-               << (r.std >= 0 ? FormatDouble(r.std) : "") << "\n";
+               << (r.std ? FormatDouble(*r.std) : "") << "\n";
         });
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mutex);
@@ -722,6 +721,7 @@ namespace {
 struct Accumulator {
   double sum_sq = 0, sum = 0, nees_sum = 0;
   int n = 0, nees_n = 0;
+  bool undetermined = false;  // the bound: undetermined in some run
   double max = -std::numeric_limits<double>::infinity();
 };
 
@@ -772,17 +772,19 @@ void SummarizeMonteCarlo(const std::vector<std::string>& shard_dirs, const std::
       const double err = reader.Number(ierr);
       const std::string estimator(reader.Field(ie));
       Accumulator& a = acc[{estimator, static_cast<int>(scan), std::string(reader.Field(ip))}];
-      const double sd = reader.Field(istd).empty() ? -1.0 : reader.Number(istd);
+      const std::optional<double> sd =
+          reader.Field(istd).empty() ? std::nullopt : std::optional<double>(reader.Number(istd));
+      if (sd && !(*sd >= 0.0)) reader.Fail(istd, "must be >= 0 (or empty: not determined)");
       if (estimator == "crb") {
-        if (sd >= 0) a.sum_sq += sd * sd, ++a.n;  // the bound's variance
-        else a.nees_n = -1;                       // undetermined in some run
+        if (sd) a.sum_sq += *sd * *sd, ++a.n;  // the bound's variance
+        else a.undetermined = true;
         continue;
       }
       a.sum_sq += err * err;
       a.sum += err;
       a.max = std::max(a.max, err);
       ++a.n;
-      if (sd > 0) a.nees_sum += (err / sd) * (err / sd), ++a.nees_n;
+      if (sd && *sd > 0) a.nees_sum += (err / *sd) * (err / *sd), ++a.nees_n;
     }
   }
   const int runs = static_cast<int>(study.run_files.size());
@@ -799,14 +801,14 @@ void SummarizeMonteCarlo(const std::vector<std::string>& shard_dirs, const std::
 
   auto crb3 = [&](int scan, const std::string& p) -> std::string {
     const auto it = acc.find({"crb", scan, p});
-    if (it == acc.end() || it->second.n == 0 || it->second.nees_n < 0) return "undetermined";
+    if (it == acc.end() || it->second.n == 0 || it->second.undetermined) return "undetermined";
     char b[32];
     std::snprintf(b, sizeof b, "%.3f", std::sqrt(it->second.sum_sq / it->second.n));
     return b;
   };
   auto crb = [&](int scan, const std::string& p) -> std::string {
     const auto it = acc.find({"crb", scan, p});
-    if (it == acc.end() || it->second.n == 0 || it->second.nees_n < 0) return "";
+    if (it == acc.end() || it->second.n == 0 || it->second.undetermined) return "";
     return FormatDouble(std::sqrt(it->second.sum_sq / it->second.n));
   };
   auto stats = [&](const std::string& est, int scan, const std::string& p) -> const Accumulator* {

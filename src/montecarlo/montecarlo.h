@@ -51,6 +51,7 @@
 #define RADREG_MONTECARLO_MONTECARLO_H_
 
 #include <ostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -124,7 +125,7 @@ struct RunRow {
   int scan = 0;
   std::string parameter;
   double error = 0.0;
-  double std = -1.0;  // < 0: none
+  std::optional<double> std;  // none: undetermined or not reported (an empty field)
 };
 
 // Computes runs first_run .. first_run + runs - 1 into out_dir/runs/ (and

@@ -119,6 +119,25 @@ TEST(MonteCarlo, SummaryArithmeticOnAKnownAnswer) {
   EXPECT_NE(curves.find("batch-ml-rotation,1,R1.elevation_deg,6.082762530298219,\n"), std::string::npos) << curves;
 }
 
+// A run file's std is a standard deviation or empty (not determined); a
+// negative one is refused with the file, line and column (it was read as
+// "undetermined" when -1 stood for that).
+TEST(MonteCarlo, NegativeStdInARunFileIsRefused) {
+  TempDir tmp;
+  const std::string dir = tmp.Sub("s");
+  std::filesystem::create_directories(dir + "/runs");
+  WriteText(dir + "/study.json", R"({"problem":"t","seed":"1","scans":2,"scan_interval_s":5,
+    "checkpoint_every":1,"truth_from_prior":false,"estimators":["batch-ml-rotation"],"radars":["R1"]})");
+  WriteText(dir + "/runs/run_000000.csv",
+            "estimator,scan,parameter,error,std\ncrb,2,R1.elevation_deg,0,-1\n");
+  try {
+    SummarizeMonteCarlo({dir}, dir);
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("run_000000.csv:2: std: must be >= 0"), std::string::npos) << e.what();
+  }
+}
+
 TEST(MonteCarlo, NeesIntervalMatchesChiSquareQuantiles) {
   // χ²(100) quantiles 74.222 and 129.561 (tables); Wilson-Hilferty is good
   // to ~0.1% here.
@@ -177,7 +196,7 @@ MonteCarloOptions Section6Options(const std::string& dir, int first, int runs) {
 std::map<std::string, std::pair<double, double>> RowsOf(const std::vector<RunRow>& rows, const std::string& est) {
   std::map<std::string, std::pair<double, double>> out;
   for (const RunRow& r : rows)
-    if (r.estimator == est) out[r.parameter] = {r.error, r.std};
+    if (r.estimator == est) out[r.parameter] = {r.error, r.std.value_or(std::nan(""))};  // NaN fails every > 0
   return out;
 }
 
