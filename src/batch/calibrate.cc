@@ -160,7 +160,7 @@ BiasInformation RunTrajectory(const CalibrationData& data, const Sensors& sensor
     res->solved = true;
     res->termination = "nothing to solve";
   }
-  // Goodness-of-fit counts (batch/goodness_of_fit.h): 3 per plot and per
+  // Goodness-of-fit counts (analysis/goodness_of_fit.h): 3 per plot and per
   // reference report; per target nf N motion-prior residuals and nf (N + 2)
   // spline coefficients over its nf axes with motion noise, 2 per held axis.
   {
@@ -330,7 +330,7 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
                  LossName(options.loss) + " loss");
   }
 
-  // Goodness-of-fit counts (batch/goodness_of_fit.h): ML 3 residuals per
+  // Goodness-of-fit counts (analysis/goodness_of_fit.h): ML 3 residuals per
   // plot and 3 target coordinates per group; pairwise 3 (k - 1) residuals
   // per group of k plots and no target.
   res.fit_data_residuals = 3L * (res.plots_used - (options.formulation == Formulation::kMl ? 0 : res.multi_radar_groups));

@@ -1,11 +1,11 @@
 // Cholesky factorisation of a symmetric positive-definite band matrix
 // (A(i, j) = 0 for |i - j| > p), in O(n p²) instead of O(n³): the normal
 // equations of one target trajectory in the spline basis
-// (batch/trajectory_normal_equations.h; n = 3 (N + 2) ~ 600, p = 8).
+// (batch/reduced/trajectory_normal_equations.h; n = 3 (N + 2) ~ 600, p = 8).
 // Eigen has dense and general sparse Cholesky but no band one; this is the
 // textbook column algorithm (Golub & Van Loan, Matrix Computations, 4th ed.,
 // Algorithm 4.3.5), checked against Eigen's dense LLT in
-// tests/batch/band_cholesky_test.cc.
+// tests/batch/trajectory_fast_path_test.cc (BandMatrix.SolvesAsDenseCholesky).
 #ifndef RADREG_BATCH_BAND_CHOLESKY_H_
 #define RADREG_BATCH_BAND_CHOLESKY_H_
 
