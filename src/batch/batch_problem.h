@@ -161,6 +161,12 @@ struct BatchOptions {
   // by more than kMlCrossCheckSigmas of ML's std (batch/calibrate.h,
   // docs/pairwise.md). `radreg calibrate` sets it for its main solve.
   bool ml_cross_check = false;
+  // Formulation::kMl, solved, without a robust loss: remove the
+  // incidental-parameter bias of the per-instant ML estimate by one step,
+  // β̃ = β̂ + H⁻¹ b(β̂), b the first-order expectation of the profile score
+  // (MlNormalEquations::ProfileScoreBias, docs/ml_bias.md). false: the
+  // plain maximum-likelihood estimate (the minimiser of the cost).
+  bool ml_bias_correction = true;
 };
 
 class AttitudeCache;

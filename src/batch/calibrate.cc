@@ -7,6 +7,7 @@
 #include <glog/logging.h>
 
 #include "batch/information.h"
+#include "batch/ml_normal_equations.h"
 #include "batch/solve_log.h"
 #include "batch/model_error.h"
 #include "batch/trajectory_problem.h"
@@ -177,6 +178,54 @@ BiasInformation RunTrajectory(const CalibrationData& data, const Sensors& sensor
 
 namespace {
 
+// BatchOptions::ml_bias_correction: β̃ = β̂ + H⁻¹ b(β̂) over the free
+// parameters, H the posterior information (data + prior) and b the
+// profile score's first-order bias (MlNormalEquations::ProfileScoreBias),
+// from the fast path's aggregated cost function (built here at the
+// solution when the problem was solved by the reference path).
+MlBiasCorrection CorrectMlBias(const BatchProblem& bp, const Sensors& sensors, const std::vector<BiasVector>& start,
+                               const BiasInformation& info, CalibrationResult* result) {
+  CalibrationResult& res = *result;
+  MlBiasCorrection c;
+  if (bp.loss()) {
+    c.note = "not applied with a robust loss (the correction is derived for Gaussian residuals)";
+    return c;
+  }
+  std::optional<BatchProblem> fast;
+  const MlNormalEquations* ml = bp.ml_normal_equations();
+  if (ml == nullptr) {
+    BatchOptions fo = bp.options();
+    fo.reference_autodiff = false;
+    fast.emplace(bp.data(), sensors, fo, start);
+    fast->SetBiases(bp.biases());
+    ml = fast->ml_normal_equations();
+  }
+  if (ml == nullptr) {
+    c.note = "no group to correct";
+    return c;
+  }
+  const std::vector<BiasVector>& biases = fast ? fast->biases() : bp.biases();
+  std::vector<const double*> slot_biases;
+  for (int r : ml->slot_radars()) slot_biases.push_back(biases[r].data());
+  const MlNormalEquations::ScoreBias sb = ml->ProfileScoreBias(slot_biases.data());
+  c.groups_left_out = sb.groups_left_out;
+  Eigen::VectorXd b_global = Eigen::VectorXd::Zero(kNumBiases * static_cast<long>(res.radar_ids.size()));
+  for (size_t s = 0; s < ml->slot_radars().size(); ++s)
+    b_global.segment<kNumBiases>(kNumBiases * ml->slot_radars()[s]) = sb.b.segment<kNumBiases>(kNumBiases * s);
+  const int m = res.space.size();
+  Eigen::VectorXd b(m);
+  for (int i = 0; i < m; ++i) b(i) = b_global(res.space.global[i]);
+  const Eigen::MatrixXd h = res.space.Restrict(info.data) + res.space.Restrict(info.prior);
+  const Eigen::VectorXd delta = h.completeOrthogonalDecomposition().solve(b);
+  c.shift_sigma.assign(m, 0.0);
+  for (int i = 0; i < m; ++i) {
+    res.biases[res.space.radar[i]][res.space.bias[i]] += delta(i);
+    if (const auto sd = res.Std(i); sd && *sd > 0.0) c.shift_sigma[i] = delta(i) / *sd;
+  }
+  c.applied = true;
+  return c;
+}
+
 // BatchOptions::ml_cross_check: the pairwise solution of the same plots
 // against ML's, over the data-determined parameters and Δθ - Δϕ per radar.
 MlCrossCheck CrossCheckMl(const CalibrationData& data, const Sensors& sensors, const BatchOptions& options,
@@ -321,7 +370,8 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
   res.fit_data_residuals -= 3L * res.zenith_undecidable_groups;  // pairs: 3 residuals each (groups: at least 3)
   res.fit_eliminated = options.formulation == Formulation::kMl ? 3L * res.multi_radar_groups : 0;
   res.space = ParameterSpace::Free(data.radar_ids, bp.fixed());
-  FinishResult(data, ComputeBiasInformation(bp), &res);
+  const BiasInformation info = ComputeBiasInformation(bp);
+  FinishResult(data, info, &res);
   if (IsAbcm(options.model) && solve && res.multi_radar_groups > 0) {
     res.model_error = ComputeAbcmModelError(bp, start, sensors, res.space, res.posterior);
     const ModelError& e = *res.model_error;
@@ -337,6 +387,13 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
       res.warnings.push_back(buf);
       LOG(WARNING) << buf;
     }
+  }
+  if (options.ml_bias_correction && options.formulation == Formulation::kMl && solve &&
+      res.multi_radar_groups > 0) {
+    // After the ABCM's model error (evaluated at the minimiser of the cost,
+    // where its gradient is zero), before the cross-check (which compares
+    // the corrected estimate).
+    res.ml_bias_correction = CorrectMlBias(bp, sensors, start, info, &res);
   }
   if (options.ml_cross_check && options.formulation == Formulation::kMl && solve && res.multi_radar_groups > 0) {
     if (options.loss == LossKind::kNone) {

@@ -78,6 +78,15 @@ struct MlCrossCheck {
   std::string max_quantity;    // its name (a parameter, or radar.azimuth-yaw)
 };
 
+// BatchOptions::ml_bias_correction (docs/ml_bias.md): the one-step
+// removal of the ML estimate's incidental-parameter bias.
+struct MlBiasCorrection {
+  bool applied = false;
+  std::string note;                 // why not applied, or empty
+  std::vector<double> shift_sigma;  // per free parameter: β̃ - β̂ in posterior std
+  long groups_left_out = 0;         // ill-conditioned groups, no term
+};
+
 struct CalibrationResult {
   BatchOptions options;
   bool solved = false;  // false: observe (evaluated at the given biases)
@@ -114,6 +123,9 @@ struct CalibrationResult {
   std::optional<ModelError> model_error;
   // BatchOptions::ml_cross_check only.
   std::optional<MlCrossCheck> ml_cross_check;
+  // Formulation::kMl, solved, BatchOptions::ml_bias_correction only: the
+  // biases above are then the corrected estimate.
+  std::optional<MlBiasCorrection> ml_bias_correction;
 
   // Formulation::kTrajectory only (batch/trajectory_problem.h).
   struct TrajectorySummary {

@@ -11,6 +11,7 @@
 #include "batch/zenith_branch.h"
 #include "residuals/analytic_models.h"
 #include "residuals/attitude_rotation.h"
+#include "residuals/hessian_jet.h"
 #include "model/direction.h"
 #include "residuals/ml_residual.h"
 
@@ -120,6 +121,31 @@ struct StackedTarget {
   // The Gauss-Newton step, argmin |J_x dx + e|.
   Eigen::Vector3d Step() const { return r.triangularView<Eigen::Upper>().solve(-qte); }
 };
+
+// ∂²e/∂t_i∂t_j of a plot's whitened residual e (3: one matrix per
+// component) at target offset t: Ceres' nested Jets through the model's
+// templates (Reference, residuals/plot_models.h). e_c = (m_c - p_c) / σ_c
+// up to a constant (MlWhitenedResidual: the azimuth wrap and the zenith
+// fold add multiples of π; both readings have ∂e_c/∂p_c = -1/σ_c), so its
+// second derivatives are -∂²p_c/∂t²/σ_c of the prediction p.
+template <class Reference, class Plot>
+void ResidualTargetHessians(const Plot& g, const Eigen::Vector3d& t, const double* bias, Eigen::Matrix3d* hessians) {
+  Vec3<HessianJet> tj;
+  for (int i = 0; i < 3; ++i) tj[i] = HessianJet::Seed(t[i], i);
+  HessianJet b[kNumBiases];
+  for (int k = 0; k < kNumBiases; ++k) b[k] = HessianJet(bias[k]);
+  Vec3<HessianJet> d_ecef;
+  for (int i = 0; i < 3; ++i) d_ecef[i] = tj[i] + g.anchor_from_radar[i];
+  Vec3<HessianJet> x_enu;
+  for (int r = 0; r < 3; ++r)
+    x_enu[r] = g.ecef_from_enu(0, r) * d_ecef[0] + g.ecef_from_enu(1, r) * d_ecef[1] +
+               g.ecef_from_enu(2, r) * d_ecef[2];
+  const Polar<HessianJet> p = Reference::template Predict<HessianJet>(g, x_enu, b);
+  const HessianJet* pc[3] = {&p.range, &p.azimuth, &p.elevation};
+  for (int r = 0; r < 3; ++r)
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k) hessians[r](i, k) = -pc[r]->Hessian(i, k) / g.sigma[r];
+}
 
 }  // namespace
 
@@ -364,6 +390,67 @@ NormalEquations MlNormalEquations::AccumulateModel(double const* const* bias, bo
     evaluated_ = true;
   }
   return Reduce(sums, slots, jacobians);
+}
+
+template <class Model>
+MlNormalEquations::ScoreBias MlNormalEquations::ScoreBiasModel(double const* const* bias) const {
+  const int slots = static_cast<int>(slot_radars_.size());
+  // Every target at its optimum for these biases (targets_).
+  AccumulateModel<Model>(bias, false, false);
+  std::vector<AttitudeRotation> rotations(slots);
+  for (int s = 0; s < slots; ++s) rotations[s] = AttitudeRotationAt(bias[s], ReportedAttitude{});
+  const long groups = static_cast<long>(anchors_.size());
+  const int chunks = ChunkCount(groups, kGroupsPerChunk);
+  std::vector<Eigen::VectorXd> sums(chunks, Eigen::VectorXd::Zero(kNumBiases * slots));
+  std::vector<long> left_out(chunks, 0);
+  int max_members = 0;
+  for (long g = 0; g < groups; ++g) max_members = std::max(max_members, group_start_[g + 1] - group_start_[g]);
+  ParallelForChunks(chunks, threads_, [&](int chunk) {
+    std::vector<PlotTerms> terms(max_members);
+    std::vector<Eigen::Vector3d> h(max_members);
+    const long end = std::min<long>(groups, (chunk + 1) * kGroupsPerChunk);
+    for (long g = chunk * kGroupsPerChunk; g < end; ++g) {
+      const Plot* plots = plots_.data() + group_start_[g];
+      const int n = group_start_[g + 1] - group_start_[g];
+      const Eigen::Vector3d& t = targets_[g];
+      EvaluateGroup<Model>(plots, n, t, bias, rotations, true, terms.data());
+      Eigen::Matrix3d a;
+      Eigen::Vector3d unused;
+      TargetNormalEquations(terms.data(), n, &a, &unused);
+      if (IllConditioned(a)) {
+        ++left_out[chunk];
+        continue;
+      }
+      const Eigen::Matrix3d a_inv = a.inverse();
+      // h = Σ_ij (H_xx⁻¹)_ij ∂²e/∂t_i∂t_j per plot, then P h = h - J_x H_xx⁻¹ J_xᵀ h.
+      Eigen::Vector3d jxt_h = Eigen::Vector3d::Zero();
+      for (int k = 0; k < n; ++k) {
+        Eigen::Matrix3d hess[3];
+        ResidualTargetHessians<typename Model::Reference>(plots[k], t, bias[plots[k].slot], hess);
+        for (int r = 0; r < 3; ++r) h[k][r] = (a_inv.array() * hess[r].array()).sum();
+        jxt_h.noalias() += terms[k].jx.transpose() * h[k];
+      }
+      const Eigen::Vector3d y = a_inv * jxt_h;
+      for (int k = 0; k < n; ++k) {
+        const Eigen::Vector3d ph = h[k] - terms[k].jx * y;
+        sums[chunk].segment<kNumBiases>(kNumBiases * terms[k].slot).noalias() += 0.5 * terms[k].jb.transpose() * ph;
+      }
+    }
+  });
+  ScoreBias out;
+  out.b = Eigen::VectorXd::Zero(kNumBiases * slots);
+  for (int c = 0; c < chunks; ++c) {
+    out.b += sums[c];
+    out.groups_left_out += left_out[c];
+  }
+  return out;
+}
+
+MlNormalEquations::ScoreBias MlNormalEquations::ProfileScoreBias(double const* const* slot_biases) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (model_ == ModelKind::kRotation) return ScoreBiasModel<RotationAnalytic>(slot_biases);
+  if (model_ == ModelKind::kAbcmAboutZero) return ScoreBiasModel<AbcmAboutZeroAnalytic>(slot_biases);
+  return ScoreBiasModel<AbcmAnalytic>(slot_biases);
 }
 
 NormalEquations MlNormalEquations::Accumulate(double const* const* slot_biases, bool jacobians,

@@ -91,6 +91,29 @@ class MlNormalEquations final : public ceres::CostFunction {
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
+  // The incidental-parameter bias of the ML estimate (docs/ml_bias.md):
+  // the expected value, to first order in the noise variance, of the
+  // reduced gradient g = ∇_β ½ Σ_g min_t |e_g|² at these biases, each
+  // target at its optimum for them. Per group (whitened, e ~ N(0, I)):
+  //
+  //   b_g = ½ (P J_b)ᵀ h,   h = Σ_ij (H_xx⁻¹)_ij ∂²e/∂t_i∂t_j,
+  //   P = I - J_x H_xx⁻¹ J_xᵀ,
+  //
+  // the curvature of the plots' measurement in the target position,
+  // averaged over the target's estimation error (covariance H_xx⁻¹),
+  // projected off the target's tangent space and onto the biases. The
+  // second derivatives are Ceres' nested Jets through the model's
+  // templates (Model::Reference, residuals/plot_models.h). g's expectation
+  // at the true biases is Σ_g b_g: the ML estimate errs by -H⁻¹ Σ_g b_g,
+  // which BatchOptions::ml_bias_correction adds back (batch/calibrate.cc).
+  // Ill-conditioned groups (next to a radar's vertical axis, where the
+  // expansion does not hold) contribute nothing and are counted.
+  struct ScoreBias {
+    Eigen::VectorXd b;  // 7 per slot
+    long groups_left_out = 0;
+  };
+  ScoreBias ProfileScoreBias(double const* const* slot_biases) const;
+
   // Group g's target (ECEF, m) at the last evaluation.
   Eigen::Vector3d TargetEcef(int g) const {
     const std::lock_guard<std::mutex> lock(mutex_);
@@ -98,6 +121,8 @@ class MlNormalEquations final : public ceres::CostFunction {
   }
 
  private:
+  template <class Model>
+  ScoreBias ScoreBiasModel(double const* const* slot_biases) const;
   template <class Model>
   NormalEquations AccumulateModel(double const* const* slot_biases, bool jacobians, bool at_anchors) const;
 

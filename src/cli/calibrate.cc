@@ -74,6 +74,10 @@ DEFINE_bool(ml_cross_check, true,
             "ML formulation, no robust loss: also solve the pairwise formulation on the same plots and warn "
             "where the two differ by more than 0.5 ML std (at many plots the per-instant ML's own O(σ²) bias "
             "is comparable to its std; docs/pairwise.md). false: skip it (saves the pairwise solve).");
+DEFINE_bool(ml_bias_correction, true,
+            "ML formulation, no robust loss: remove the per-instant ML's incidental-parameter bias (O(σ²) per "
+            "target position, comparable to its std at many plots) by one step from the ML estimate "
+            "(docs/ml_bias.md). false: report the plain maximum-likelihood estimate.");
 DEFINE_bool(allow_radars_without_plots, false,
             "Accept a sensors file naming radars that have no plots in the log (their biases are not "
             "estimated and the report lists them) instead of refusing it.");
@@ -335,6 +339,21 @@ int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
           << (result.converged ? "converged" : "DID NOT CONVERGE") << " in " << result.iterations
           << " iterations (cost " << result.cost << ")\n";
     human << "formulation " << FormulationName(options.batch.formulation) << ": " << choice.reason << "\n";
+    if (result.ml_bias_correction) {
+      const MlBiasCorrection& c = *result.ml_bias_correction;
+      if (c.applied) {
+        double largest = 0.0;
+        int at = -1;
+        for (size_t i = 0; i < c.shift_sigma.size(); ++i)
+          if (std::abs(c.shift_sigma[i]) > std::abs(largest)) largest = c.shift_sigma[i], at = static_cast<int>(i);
+        char sigma[32];
+        std::snprintf(sigma, sizeof sigma, "%+.2f", largest);
+        human << "ML bias correction: largest shift " << sigma << " std"
+              << (at >= 0 ? " (" + result.space.names[at] + ")" : std::string()) << " (docs/ml_bias.md)\n";
+      } else {
+        human << "ML bias correction: not applied, " << c.note << "\n";
+      }
+    }
     if (result.ml_cross_check) {
       const MlCrossCheck& c = *result.ml_cross_check;
       char sigma[32];
@@ -413,6 +432,7 @@ CalibrateOptions CalibrateOptionsFrom(const CalibrateSettings& s, bool observe) 
   o.batch.max_iterations = s.max_iterations;
   o.batch.threads = s.threads;
   o.batch.ml_cross_check = s.ml_cross_check && !observe;
+  o.batch.ml_bias_correction = s.ml_bias_correction;
   o.batch.loss_scale = s.loss_scale;
   o.batch.abcm_max_elevation_deg = s.abcm_max_elevation_deg;
   o.batch.trajectory.interval_s = s.trajectory_interval_s;
@@ -447,6 +467,7 @@ CalibrateOptions FromFlags(bool observe) {
   s.limits = FLAGS_limits;
   s.html = FLAGS_html;
   s.ml_cross_check = FLAGS_ml_cross_check;
+  s.ml_bias_correction = FLAGS_ml_bias_correction;
   s.window_s = FLAGS_window_s;
   s.model = FLAGS_model;
   s.abcm_linearization = FLAGS_abcm_linearization;

@@ -82,6 +82,7 @@ struct CalibrateSettings {
   bool estimate_common_clock_offset = false;
   bool allow_radars_without_plots = false;
   bool ml_cross_check = true;  // calibrate only (observe does not solve)
+  bool ml_bias_correction = true;  // BatchOptions::ml_bias_correction
   int max_iterations = 500;
   int threads = 2;
 };

@@ -4,6 +4,8 @@
 //
 //   Model::EnuFromPlot(g, bias)       measured plot -> target in radar ENU (m)
 //   Model::Predict(g, x_enu, bias)    target in radar ENU -> predicted (r, θ, ε)
+//                                     (g: PlotGeometry, or any type with its
+//                                     members attitude and abcm)
 //
 // RotationModel is exact (SPEC §3 rotation model, the paper's AAM);
 // AbcmModel is the paper's ABCM (eqs. 3-6) with its conversion of the
@@ -29,8 +31,8 @@ struct RotationModel {
   static Vec3<T> EnuFromPlot(const PlotGeometry& g, const T* bias) {
     return EnuFromMeasurementRotation(MeasuredAs<T>(g), bias, g.attitude);
   }
-  template <typename T>
-  static Polar<T> Predict(const PlotGeometry& g, const Vec3<T>& x_enu, const T* bias) {
+  template <typename T, class Plot = PlotGeometry>
+  static Polar<T> Predict(const Plot& g, const Vec3<T>& x_enu, const T* bias) {
     return MeasureFromEnu(x_enu, bias, g.attitude);
   }
 };
@@ -47,8 +49,8 @@ struct AbcmModelOf {
     return EnuFromMeasurementAbcmWith(MeasuredAs<T>(g), bias, g.abcm,
                                       MakeAbcmConversion(kKind, bias, g.attitude, g.abcm), kKind);
   }
-  template <typename T>
-  static Polar<T> Predict(const PlotGeometry& g, const Vec3<T>& x_enu, const T* bias) {
+  template <typename T, class Plot = PlotGeometry>
+  static Polar<T> Predict(const Plot& g, const Vec3<T>& x_enu, const T* bias) {
     return MeasureFromEnuAbcmAtTargetWith(x_enu, bias, MakeAbcmConversion(kKind, bias, g.attitude, g.abcm));
   }
 };

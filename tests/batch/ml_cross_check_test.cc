@@ -60,9 +60,10 @@ TEST(MlCrossCheck, AgreesOnTheReferenceProblem) {
 
 // chen2012's ships with 100 straight-flying aircraft × 200 scans (4·10⁴
 // plots) and 4× its noise: σ√N is 2.5 times that of the 10⁵-plot study,
-// where ML's bias was 1.0-1.3 of its std, so ML's bias is well beyond the
-// 0.5σ threshold (this run: 1.2σ, on R1's range offset): the warning must
-// be given.
+// where the plain ML's bias was 1.0-1.3 of its std, so that bias is well
+// beyond the 0.5σ threshold (this run: 1.2σ, on R1's range offset): with
+// the bias correction off (BatchOptions::ml_bias_correction = false, the
+// plain ML estimate) the warning must be given.
 TEST(MlCrossCheck, WarnsWhenMlsOwnBiasReachesItsStd) {
   Problem p = Chen2012();
   p.scans = 200;
@@ -91,6 +92,7 @@ TEST(MlCrossCheck, WarnsWhenMlsOwnBiasReachesItsStd) {
   BatchOptions o;
   o.formulation = Formulation::kMl;
   o.ml_cross_check = true;
+  o.ml_bias_correction = false;
   const CalibrationResult r = RunBatch(data, run.sensors, o, true, PriorMeans(data, run.sensors));
   ASSERT_TRUE(r.converged) << r.termination;
   ASSERT_TRUE(r.ml_cross_check.has_value());

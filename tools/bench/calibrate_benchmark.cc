@@ -17,10 +17,15 @@
 //     (and Δθ - Δϕ per radar) in ML std (max_dev_ml_std), the pitch and
 //     roll std ratios pairwise/ML (min_/max_pitch_roll_std_ratio), R1's
 //     elevation error against the truth in pairwise std, outer iterations.
+//   BM_MlBiasCorrection/plots:P/abcm:M/correct:C: RunBatch of ML with
+//     (C = 1, the default) and without (C = 0) the bias correction
+//     (BatchOptions::ml_bias_correction); max_shift_std: the largest
+//     correction in posterior std.
 //   BM_AgainstTruth/plots:P/abcm:M/runs:R: accuracy over R simulated runs
 //     (seeds 0..R-1) of the same geometry: per data-determined quantity
 //     (and Δθ - Δϕ per radar) the mean over the runs of (estimate - truth)
-//     in the estimator's own std, for ML and fused pairwise. With R runs a
+//     in the estimator's own std, for ML (ml_: bias-corrected, the default;
+//     mlraw_: ml_bias_correction = false) and fused pairwise. With R runs a
 //     consistent, unbiased estimator's mean is 0 ± 1/√R; the counters are
 //     the largest |mean| of each estimator, the range gains' means, and the
 //     largest |mean of (pairwise - ML)| in ML std: whether a difference
@@ -188,16 +193,27 @@ void BM_AgainstTruth(benchmark::State& state) {
   // run 0's ML solution, then Δθ - Δϕ per radar.
   std::vector<std::string> names;
   std::vector<Eigen::VectorXd> dirs;
-  std::vector<double> ml_sum, pw_sum, diff_sum;
+  std::vector<double> ml_sum, pw_sum, diff_sum, raw_sum, raw_diff_sum;
+  double min_ratio = 1e300, max_ratio = 0;  // pairwise / corrected-ML pitch and roll std, over runs
   for (auto _ : state) {
     for (int run = 0; run < runs; ++run) {
       SimulatedRun sim = Simulate(p, run, SimulationOptions{});
       const CalibrationData data = PrepareCalibrationData(sim.plots, sim.sensors);
       const auto start = PriorMeans(data, sim.sensors);
       o.formulation = Formulation::kMl;
+      o.ml_bias_correction = true;
       const CalibrationResult ml = RunBatch(data, sim.sensors, o, true, start);
+      o.ml_bias_correction = false;
+      const CalibrationResult raw = RunBatch(data, sim.sensors, o, true, start);
       o.formulation = Formulation::kPairwise;
       const CalibrationResult pw = RunBatch(data, sim.sensors, o, true, start);
+      for (int i = 0; i < ml.space.size(); ++i) {
+        const int b = ml.space.bias[i];
+        if ((b == kPitch || b == kRoll) && ml.Std(i) && pw.Std(i)) {
+          min_ratio = std::min(min_ratio, *pw.Std(i) / *ml.Std(i));
+          max_ratio = std::max(max_ratio, *pw.Std(i) / *ml.Std(i));
+        }
+      }
       if (run == 0) {  // the quantities: run 0's data-determined ones
         for (int i = 0; i < ml.space.size(); ++i) {
           if (!ml.data_only.Determined(i)) continue;
@@ -216,6 +232,8 @@ void BM_AgainstTruth(benchmark::State& state) {
         ml_sum.assign(names.size(), 0.0);
         pw_sum.assign(names.size(), 0.0);
         diff_sum.assign(names.size(), 0.0);
+        raw_sum.assign(names.size(), 0.0);
+        raw_diff_sum.assign(names.size(), 0.0);
       }
       auto value = [&](const CalibrationResult& res, const Eigen::VectorXd& d) {
         double v = 0;
@@ -238,26 +256,56 @@ void BM_AgainstTruth(benchmark::State& state) {
           return;
         }
         const double t = truth(dirs[k]), v_ml = value(ml, dirs[k]), v_pw = value(pw, dirs[k]);
+        const double v_raw = value(raw, dirs[k]);
         ml_sum[k] += (v_ml - t) / *s_ml;
         pw_sum[k] += (v_pw - t) / *s_pw;
         diff_sum[k] += (v_pw - v_ml) / *s_ml;
+        raw_sum[k] += (v_raw - t) / *s_ml;  // the same std: the correction leaves the information as it is
+        raw_diff_sum[k] += (v_pw - v_raw) / *s_ml;
       }
     }
   }
   const double n = static_cast<double>(runs) * static_cast<double>(state.iterations());
-  double ml_worst = 0, pw_worst = 0, diff_worst = 0;
+  double ml_worst = 0, pw_worst = 0, diff_worst = 0, raw_worst = 0, raw_diff_worst = 0;
   for (size_t k = 0; k < names.size(); ++k) {
     ml_worst = std::max(ml_worst, std::abs(ml_sum[k] / n));
     pw_worst = std::max(pw_worst, std::abs(pw_sum[k] / n));
     diff_worst = std::max(diff_worst, std::abs(diff_sum[k] / n));
+    raw_worst = std::max(raw_worst, std::abs(raw_sum[k] / n));
+    raw_diff_worst = std::max(raw_diff_worst, std::abs(raw_diff_sum[k] / n));
     // Every quantity's means, for the table (a counter per quantity).
     state.counters["ml_" + names[k]] = ml_sum[k] / n;
+    state.counters["mlraw_" + names[k]] = raw_sum[k] / n;
     state.counters["pw_" + names[k]] = pw_sum[k] / n;
   }
+  // ml_: the default (bias-corrected) ML; mlraw_: ml_bias_correction = false.
   state.counters["ml_worst_mean_err_std"] = ml_worst;
+  state.counters["mlraw_worst_mean_err_std"] = raw_worst;
   state.counters["pw_worst_mean_err_std"] = pw_worst;
   state.counters["worst_mean_diff_ml_std"] = diff_worst;
+  state.counters["worst_mean_diff_mlraw_std"] = raw_diff_worst;
+  state.counters["min_pitch_roll_std_ratio"] = min_ratio;
+  state.counters["max_pitch_roll_std_ratio"] = max_ratio;
   state.counters["runs"] = runs;
+}
+
+// The ML calibration (RunBatch) with and without the bias correction
+// (BatchOptions::ml_bias_correction): its cost.
+void BM_MlBiasCorrection(benchmark::State& state) {
+  const BenchInput& in = CachedBenchInput(ScansFor(state.range(0)));
+  BatchOptions o;
+  o.formulation = Formulation::kMl;
+  o.model = state.range(1) ? ModelKind::kAbcm : ModelKind::kRotation;
+  o.ml_bias_correction = state.range(2) != 0;
+  const auto start = PriorMeans(in.data, in.sensors);
+  double max_shift = 0;
+  for (auto _ : state) {
+    const CalibrationResult r = RunBatch(in.data, in.sensors, o, true, start);
+    if (r.ml_bias_correction)
+      for (double s : r.ml_bias_correction->shift_sigma) max_shift = std::max(max_shift, std::abs(s));
+    benchmark::DoNotOptimize(r.biases.data());
+  }
+  state.counters["max_shift_std"] = max_shift;
 }
 
 void Sizes(benchmark::internal::Benchmark* b) {
@@ -280,6 +328,12 @@ BENCHMARK(BM_AgainstTruth)
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+BENCHMARK(BM_MlBiasCorrection)
+    ->ArgNames({"plots", "abcm", "correct"})
+    ->ArgsProduct({{10000, 100000}, {0, 1}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
 BENCHMARK(BM_PairwiseAgainstMl)
     ->ArgNames({"plots", "abcm", "measured"})
     ->ArgsProduct({{100000}, {0, 1}, {0, 1}})
