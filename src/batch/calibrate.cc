@@ -191,6 +191,10 @@ MlBiasCorrection CorrectMlBias(const BatchProblem& bp, const Sensors& sensors, c
     c.note = "not applied with a robust loss (the correction is derived for Gaussian residuals)";
     return c;
   }
+  if (res.space.size() == 0) {
+    c.note = "every bias is fixed";
+    return c;
+  }
   std::optional<BatchProblem> fast;
   const MlNormalEquations* ml = bp.ml_normal_equations();
   if (ml == nullptr) {

@@ -80,6 +80,7 @@ TEST_P(NoiseFreeRecovery, RecoversTheTruth) {
   const Sensors s = GetParam().formulation == Formulation::kPairwise ? AsNoiseFree(fixed) : fixed;
   const CalibrationData data = PrepareCalibrationData(run.plots, s);
   BatchOptions o;
+  o.ml_bias_correction = false;  // the exact minimiser (docs/ml_bias.md: the correction is noisy data's expected bias)
   o.formulation = GetParam().formulation;
   o.model = GetParam().model;
   const CalibrationResult r = RunBatch(data, s, o, true, Zeros(data.radar_ids.size()));
@@ -176,6 +177,7 @@ TEST(Calibrate, SwayIsFullRankAndRecoveredWithNothingFixed) {
     const CalibrationData data = PrepareCalibrationData(run.plots, s);
     for (ModelKind m : {ModelKind::kRotation, ModelKind::kAbcm}) {
       BatchOptions o;
+      o.ml_bias_correction = false;  // the exact minimiser (docs/ml_bias.md: the correction is noisy data's expected bias)
       o.formulation = f;
       o.model = m;
       const CalibrationResult r = RunBatch(data, s, o, true, Zeros(data.radar_ids.size()));

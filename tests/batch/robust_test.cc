@@ -139,6 +139,7 @@ TEST(Robust, OverheadPassBothModels) {
   const CalibrationData data = PrepareCalibrationData(run.plots, s);
   const std::vector<BiasVector> zero(2, BiasVector{});
   BatchOptions rot;
+  rot.ml_bias_correction = false;  // the exact minimiser (docs/ml_bias.md: the correction is noisy data's expected bias)
   const CalibrationResult a = RunBatch(data, s, rot, true, zero);
   ASSERT_TRUE(a.converged);
   EXPECT_EQ(a.plots_excluded_abcm, 0);

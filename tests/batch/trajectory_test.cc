@@ -652,6 +652,7 @@ TEST(Trajectory, PerInstantMlIsUnchanged) {
   // One thread: Ceres' multi-threaded Schur elimination sums in a varying
   // order (1e-14 relative differences run to run).
   BatchOptions o;
+  o.ml_bias_correction = false;  // the exact minimiser (docs/ml_bias.md: the correction is noisy data's expected bias)
   o.threads = 1;
   const CalibrationResult r = RunBatch(data, run.sensors, o, true, PriorMeans(data, run.sensors));
   BatchProblem bp(data, run.sensors, o, PriorMeans(data, run.sensors));

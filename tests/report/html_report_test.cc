@@ -23,6 +23,7 @@ const char* const kCoordinate[3] = {"range", "azimuth", "elevation"};
 
 CalibrationResult Solve(const CalibrationData& data, const Sensors& sensors, ModelKind model) {
   BatchOptions o;
+  o.ml_bias_correction = false;  // the residuals at the minimiser of the reported cost (docs/ml_bias.md)
   o.formulation = Formulation::kMl;
   o.model = model;
   o.threads = 1;

@@ -108,6 +108,7 @@ TEST(Zenith, FoldedPlotsNoiseFreeRecovery) {
   }
   for (Formulation f : {Formulation::kMl, Formulation::kTrajectory}) {
     BatchOptions o;
+    o.ml_bias_correction = false;  // the exact minimiser (docs/ml_bias.md: the correction is noisy data's expected bias)
     o.formulation = f;
     if (f == Formulation::kTrajectory) {
       o.trajectory.interval_s = p.scan_interval_s;
