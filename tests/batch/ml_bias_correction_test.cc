@@ -26,6 +26,7 @@
 #include "residuals/ml_residual.h"
 #include "residuals/plot_models.h"
 #include "sim/simulator.h"
+#include "sim/straight_aircraft.h"
 
 namespace radreg {
 namespace {
@@ -43,20 +44,7 @@ Problem ManyGroups(int targets, int scans, double noise, unsigned seed) {
     r.sensor.sigma_azimuth_rad *= noise;
     r.sensor.sigma_elevation_rad *= noise;
   }
-  p.targets.clear();
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (int j = 0; j < targets; ++j) {
-    ProblemTarget t;
-    t.id = "T" + std::to_string(j + 1);
-    const double bearing = 2.0 * kPi * unit(rng), distance = 20000.0 + 130000.0 * unit(rng);
-    const double heading = 2.0 * kPi * unit(rng), speed = 100.0 + 200.0 * unit(rng);
-    const double height = 2000.0 + 8000.0 * unit(rng);
-    t.enu_state = {distance * std::sin(bearing), speed * std::sin(heading),
-                   distance * std::cos(bearing), speed * std::cos(heading), height, 0.0};
-    t.accel_noise_mps2 = {0.0, 0.0, 0.0};
-    p.targets.push_back(t);
-  }
+  p.targets = StraightAircraft(targets, seed);
   return p;
 }
 

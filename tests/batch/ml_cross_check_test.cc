@@ -15,6 +15,7 @@
 #include "io/sensors_io.h"
 #include "model/angles.h"
 #include "sim/simulator.h"
+#include "sim/straight_aircraft.h"
 
 namespace radreg {
 namespace {
@@ -73,20 +74,7 @@ TEST(MlCrossCheck, WarnsWhenMlsOwnBiasReachesItsStd) {
     r.sensor.sigma_azimuth_rad *= 4.0;
     r.sensor.sigma_elevation_rad *= 4.0;
   }
-  p.targets.clear();
-  std::mt19937_64 rng(20120406);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (int j = 0; j < 100; ++j) {
-    ProblemTarget t;
-    t.id = "T" + std::to_string(j + 1);
-    const double bearing = 2.0 * kPi * unit(rng), distance = 20000.0 + 130000.0 * unit(rng);
-    const double heading = 2.0 * kPi * unit(rng), speed = 100.0 + 200.0 * unit(rng);
-    const double height = 2000.0 + 8000.0 * unit(rng);
-    t.enu_state = {distance * std::sin(bearing), speed * std::sin(heading),
-                   distance * std::cos(bearing), speed * std::cos(heading), height, 0.0};
-    t.accel_noise_mps2 = {0.0, 0.0, 0.0};
-    p.targets.push_back(t);
-  }
+  p.targets = StraightAircraft(100, 20120406);
   const SimulatedRun run = Simulate(p, 0, SimulationOptions{});
   const CalibrationData data = PrepareCalibrationData(run.plots, run.sensors);
   BatchOptions o;

@@ -34,6 +34,7 @@
 #include "io/sensors_io.h"
 #include "model/angles.h"
 #include "sim/simulator.h"
+#include "sim/straight_aircraft.h"
 
 namespace radreg {
 namespace {
@@ -54,24 +55,11 @@ Problem WithThirdRadar(Problem p) {
   return p;
 }
 
-// `targets` straight tracks 20-150 km out at 2-10 km, 100-300 m/s, fixed seed.
+// `targets` straight tracks 20-150 km out at 2-10 km, 100-300 m/s, fixed seed
+// (the problem's own target has no reference, as these have none).
 Problem WithTargets(Problem p, int targets, int scans) {
-  const ProblemTarget model = p.targets[0];
-  p.targets.clear();
   p.scans = scans;
-  std::mt19937_64 rng(20120406);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (int j = 0; j < targets; ++j) {
-    ProblemTarget t = model;
-    t.id = "T" + std::to_string(j + 1);
-    const double bearing = 2.0 * kPi * unit(rng), distance = 20000.0 + 130000.0 * unit(rng);
-    const double heading = 2.0 * kPi * unit(rng), speed = 100.0 + 200.0 * unit(rng);
-    const double height = 2000.0 + 8000.0 * unit(rng);
-    t.enu_state = {distance * std::sin(bearing), speed * std::sin(heading),
-                   distance * std::cos(bearing), speed * std::cos(heading), height, 0.0};
-    t.accel_noise_mps2 = {0.0, 0.0, 0.0};
-    p.targets.push_back(t);
-  }
+  p.targets = StraightAircraft(targets, 20120406);
   return p;
 }
 

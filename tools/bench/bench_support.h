@@ -33,6 +33,7 @@
 #include "montecarlo/montecarlo.h"
 #include "model/angles.h"
 #include "sim/simulator.h"
+#include "sim/straight_aircraft.h"
 
 namespace radreg::bench {
 
@@ -72,19 +73,7 @@ inline Problem BenchProblem(int scans, int targets = kBenchTargets, bool stabili
   p.fusion_center = {40.0, 116.0, 10.0};
   p.radars.push_back(Chen2012Radar("R1", {40.0, 116.0, 10.0}, stabilized));
   p.radars.push_back(Chen2012Radar("R2", {40.4, 115.8, 10.0}, stabilized));
-  std::mt19937_64 rng(20120406);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (int j = 0; j < targets; ++j) {
-    ProblemTarget t;
-    t.id = "T" + std::to_string(j + 1);
-    const double bearing = 2.0 * kPi * unit(rng), distance = 20000.0 + 130000.0 * unit(rng);
-    const double heading = 2.0 * kPi * unit(rng), speed = 100.0 + 200.0 * unit(rng);
-    const double height = 2000.0 + 8000.0 * unit(rng);
-    t.enu_state = {distance * std::sin(bearing), speed * std::sin(heading),
-                   distance * std::cos(bearing), speed * std::cos(heading), height, 0.0};
-    t.accel_noise_mps2 = {0.0, 0.0, 0.0};
-    p.targets.push_back(t);
-  }
+  p.targets = StraightAircraft(targets, 20120406);
   return p;
 }
 
