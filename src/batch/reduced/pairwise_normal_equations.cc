@@ -58,6 +58,19 @@ struct PairRows {
   Eigen::Matrix<double, 3 * kPairsPerProduct, 1> e;
 };
 
+// What one evaluation needs of the biases alone, per radar slot: T_p2ENU of
+// a stabilised platform and the direction cosines of (Δθ, Δε).
+struct SlotFrames {
+  std::vector<AttitudeRotation> rotations;
+  std::vector<DirectionCosines> angle_biases;
+  SlotFrames(double const* const* bias, int slots) : rotations(slots), angle_biases(slots) {
+    for (int s = 0; s < slots; ++s) {
+      rotations[s] = AttitudeRotationAt(bias[s], ReportedAttitude{});
+      angle_biases[s] = DirectionCosinesOf(bias[s][kAzimuth], bias[s][kElevation]);
+    }
+  }
+};
+
 }  // namespace
 
 template <class Model>
@@ -187,13 +200,9 @@ NormalEquations PairwiseNormalEquations::AccumulateModel(double const* const* bi
                                                                                   bool jacobians,
                                                                                   int* zenith_undecidable) const {
   const int slots = static_cast<int>(slot_radars_.size());
-  // What depends on the biases only: T_p2ENU of each (stabilised) radar.
-  std::vector<AttitudeRotation> rotations(slots);
-  std::vector<DirectionCosines> angle_biases(slots);  // of (Δθ, Δε)
-  for (int s = 0; s < slots; ++s) {
-    rotations[s] = AttitudeRotationAt(bias[s], ReportedAttitude{});
-    angle_biases[s] = DirectionCosinesOf(bias[s][kAzimuth], bias[s][kElevation]);
-  }
+  SlotFrames frames(bias, slots);  // what depends on the biases only
+  std::vector<AttitudeRotation>& rotations = frames.rotations;
+  const std::vector<DirectionCosines>& angle_biases = frames.angle_biases;
   // A plot's position in its radar's ENU frame (and ∂/∂β into *d): the
   // rotation model from the kept direction cosines, no sine per plot.
   auto enu = [&](const PlotView& v, int slot, BiasJacobian* d) -> Eigen::Vector3d {
@@ -302,12 +311,9 @@ template <class Model>
 NormalEquations PairwiseNormalEquations::AccumulateFused(double const* const* bias,
                                                          int* zenith_undecidable) const {
   const int slots = static_cast<int>(slot_radars_.size());
-  std::vector<AttitudeRotation> rotations(slots);
-  std::vector<DirectionCosines> angle_biases(slots);  // of (Δθ, Δε)
-  for (int s = 0; s < slots; ++s) {
-    rotations[s] = AttitudeRotationAt(bias[s], ReportedAttitude{});
-    angle_biases[s] = DirectionCosinesOf(bias[s][kAzimuth], bias[s][kElevation]);
-  }
+  SlotFrames frames(bias, slots);  // what depends on the biases only
+  std::vector<AttitudeRotation>& rotations = frames.rotations;
+  const std::vector<DirectionCosines>& angle_biases = frames.angle_biases;
   // The rotation model's pair of two stabilised plots away from the zenith
   // from the pair record alone (the common case; RotationPlotInputs): the
   // same steps as LinearisePairFused on the plots, without reading them.
