@@ -201,7 +201,7 @@ MlBiasCorrection CorrectMlBias(const BatchProblem& bp, const Sensors& sensors, c
   CalibrationResult& res = *result;
   MlBiasCorrection c;
   if (bp.loss()) {
-    c.note = "not applied with a robust loss (the correction is derived for Gaussian residuals)";
+    c.note = "a robust loss is given (the correction is derived for Gaussian residuals)";
     return c;
   }
   if (res.space.size() == 0) {
