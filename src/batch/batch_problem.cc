@@ -549,6 +549,8 @@ ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Opt
       relaxation = std::max(relaxation / 2, 1.0 / 64);
     }
     converged = step < kPairwiseFixedPointTolerance;
+    VLOG(1) << "pairwise fixed point, outer iteration " << pairwise_outer_iterations_ << ": step " << step
+            << " sigma" << (accelerated ? " (from an accelerated iterate)" : "");
     if (grew || relaxation < 1.0) acceleration.Reset();
     // The next iterate: F(x) itself (biases_) when converged, else the
     // relaxed step or the accelerated one.

@@ -246,13 +246,19 @@ MlBiasCorrection CorrectMlBias(const BatchProblem& bp, const Sensors& sensors, c
 // BatchOptions::ml_cross_check: the pairwise solution of the same plots
 // against ML's, over the data-determined parameters and Δθ - Δϕ per radar.
 MlCrossCheck CrossCheckMl(const CalibrationData& data, const Sensors& sensors, const BatchOptions& options,
-                          const std::vector<BiasVector>& start, CalibrationResult* ml) {
+                          CalibrationResult* ml) {
   MlCrossCheck check;
   BatchOptions po = options;
   po.formulation = Formulation::kPairwise;
   po.ml_cross_check = false;
   po.log_per_solve = false;
-  const CalibrationResult pw = RunBatch(data, sensors, po, true, start);
+  // From ML's estimate, not from the prior mean: the fused pairwise
+  // formulation's fixed point does not depend on where its iteration
+  // starts (to its 1e-8 σ tolerance), and from near it needs fewer
+  // re-linearisation passes over the pairs (at 10⁶ plots the prior mean
+  // is 3.6·10³ σ away: 9 passes). The biases held fixed are the start's
+  // in both (ML keeps them).
+  const CalibrationResult pw = RunBatch(data, sensors, po, true, ml->biases);
   if (!pw.converged) {
     check.note = "the pairwise solve did not converge (" + pw.termination + ")";
     return check;
@@ -314,6 +320,9 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
   }
 
   BatchProblem bp(data, sensors, options, start);
+  SolveLog(options.log_per_solve, SolveLogLevel::kInfo,
+           "setting up the problem: " +
+               std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()) + " s");
   res.plots_used = bp.plots_used();
   res.multi_radar_groups = bp.multi_radar_groups();
   res.single_radar_groups = bp.single_radar_groups();
@@ -419,7 +428,7 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
   }
   if (options.ml_cross_check && options.formulation == Formulation::kMl && solve && res.multi_radar_groups > 0) {
     if (options.loss == LossKind::kNone) {
-      res.ml_cross_check = CrossCheckMl(data, sensors, options, start, &res);
+      res.ml_cross_check = CrossCheckMl(data, sensors, options, &res);
     } else {
       res.ml_cross_check = MlCrossCheck{};
       res.ml_cross_check->note = "a robust loss is given (compare by hand with --formulation pairwise and the same --loss)";

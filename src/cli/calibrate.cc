@@ -1,5 +1,6 @@
 #include "cli/calibrate.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -180,7 +181,15 @@ CalibrationRun RunCalibration(const CalibrateOptions& given, const PlotLog& log,
   ValidationOptions checks;
   checks.allow_radars_without_plots = given.allow_radars_without_plots;
   checks.require_simultaneous = !given.auto_formulation && given.batch.formulation != Formulation::kTrajectory;
+  auto stage = std::chrono::steady_clock::now();
+  // How long a stage of loading took, for the log (GLOG_minloglevel=0).
+  const auto log_stage = [&stage](const char* what) {
+    const auto now = std::chrono::steady_clock::now();
+    LOG(INFO) << what << ": " << std::chrono::duration<double>(now - stage).count() << " s";
+    stage = now;
+  };
   ValidationReport validation = ValidatePlotLog(log, sensors, checks);
+  log_stage("checking the plot log");
   // The formulation: given, or chosen from the data's counts.
   CalibrationRun run;
   CalibrateOptions& options = run.options;
@@ -200,7 +209,9 @@ CalibrationRun RunCalibration(const CalibrateOptions& given, const PlotLog& log,
   context.data_checks = std::move(validation);
   context.formulation_reason = choice.reason;
   if (!options.truth_path.empty()) context.truth = ReadTruth(options.truth_path);
-  run.data = PrepareCalibrationData(log, sensors);
+  run.data = PrepareCalibrationData(log, sensors, std::move(context.data_checks->group_order));
+  context.data_checks->group_order = {};
+  log_stage("preparing the plots");
   const CalibrationData& data = run.data;
   if (context.truth && !options.observe) RequireTruthFor(*context.truth, data.radar_ids);
   if (!options.limits_path.empty()) {
@@ -266,7 +277,7 @@ CalibrationRun RunCalibration(const CalibrateOptions& given, const PlotLog& log,
       window_checks.require_simultaneous = false;
       ValidationReport v = ValidatePlotLog(window, sensors, window_checks);
       if (window_batch.formulation != Formulation::kTrajectory) RequireSimultaneous(window.source, &v);
-      const CalibrationData window_data = PrepareCalibrationData(window, sensors);
+      const CalibrationData window_data = PrepareCalibrationData(window, sensors, std::move(v.group_order));
       BatchOptions b = window_batch;
       if (reference) b.trajectory.reference = ReferencePoints(*reference, window_data);
       return RunBatch(window_data, sensors, b, true, PriorMeans(window_data, sensors));
@@ -285,7 +296,10 @@ CalibrationRun RunCalibration(const CalibrateOptions& given, const PlotLog& log,
 
 int CalibrateImpl(const CalibrateOptions& given, std::ostream& out) {
   given.Check();
+  const auto start = std::chrono::steady_clock::now();
   const PlotLog log = ReadPlotLog(given.plots_path);
+  LOG(INFO) << "reading " << given.plots_path << ": "
+            << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << " s";
   const Sensors sensors = ReadSensors(given.sensors_path);
   const CalibrationRun run = RunCalibration(given, log, sensors);
   const CalibrateOptions& options = run.options;
