@@ -47,8 +47,9 @@ const char* ModelDescription(ModelKind m) {
 }  // namespace
 
 FilterResult FilterPlots(const PlotLog& log, const Sensors& sensors, const FilterOptions& options) {
-  ValidatePlotLog(log, sensors);  // throws InputError for what no filter can use
-  const CalibrationData data = PrepareCalibrationData(log, sensors);
+  // Throws InputError for what no filter can use.
+  ValidationReport checks = ValidatePlotLog(log, sensors);
+  const CalibrationData data = PrepareCalibrationData(log, sensors, std::move(checks.group_order));
   return RunFilter(data, sensors, options);
 }
 

@@ -13,7 +13,7 @@
 
 namespace radreg {
 
-CalibrationData PrepareCalibrationData(const PlotLog& log, const Sensors& sensors) {
+CalibrationData PrepareCalibrationData(const PlotLog& log, const Sensors& sensors, std::vector<int> group_order) {
   CalibrationData data;
   data.plots_source = log.source;
   data.target_ids = log.target_ids;
@@ -102,24 +102,39 @@ CalibrationData PrepareCalibrationData(const PlotLog& log, const Sensors& sensor
   // Groups: sort by (target, time), ties by index (a stable sort: keys of
   // the index last, all distinct), cut where the time moves on by more
   // than the window from the group's first stamp.
-  struct Key {
-    int target;
-    double time_s;
-    int index;
+  const auto before = [&](int a, int b) {
+    const PlotGeometry &ga = data.plots[a], &gb = data.plots[b];
+    if (ga.target != gb.target) return ga.target < gb.target;
+    if (ga.time_s != gb.time_s) return ga.time_s < gb.time_s;
+    return a < b;
   };
-  std::vector<Key> keys(data.plots.size());
-  ParallelForChunks(chunks, threads, [&](int c) {
-    for (int i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i)
-      keys[i] = {data.plots[i].target, data.plots[i].time_s, i};
-  });
-  SortDistinctKeys(&keys, threads, [](const Key& a, const Key& b) {
-    if (a.target != b.target) return a.target < b.target;
-    if (a.time_s != b.time_s) return a.time_s < b.time_s;
-    return a.index < b.index;
-  });
-  std::vector<int> order(keys.size());
-  for (size_t k = 0; k < keys.size(); ++k) order[k] = keys[k].index;
-  keys = {};
+  const bool order_given = !group_order.empty();
+  std::vector<int> order = std::move(group_order);
+  if (!order_given) {
+    struct Key {
+      int target;
+      double time_s;
+      int index;
+    };
+    std::vector<Key> keys(data.plots.size());
+    ParallelForChunks(chunks, threads, [&](int c) {
+      for (int i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i)
+        keys[i] = {data.plots[i].target, data.plots[i].time_s, i};
+    });
+    SortDistinctKeys(&keys, threads, [](const Key& a, const Key& b) {
+      if (a.target != b.target) return a.target < b.target;
+      if (a.time_s != b.time_s) return a.time_s < b.time_s;
+      return a.index < b.index;
+    });
+    order.resize(keys.size());
+    for (size_t k = 0; k < keys.size(); ++k) order[k] = keys[k].index;
+  } else {
+    // A given order must be that one: each index in range here, and each
+    // step strictly forward in (target, time, index) as the groups are
+    // formed below, hence a permutation.
+    CHECK_EQ(order.size(), data.plots.size()) << "group order of another plot log";
+    for (const int i : order) CHECK(i >= 0 && i < n) << "group order: index " << i << " out of range";
+  }
   // The sorted plots cut into one part per thread where the target
   // changes (a group never spans two targets); each part's groups are
   // formed on its own thread and the parts joined in order, and the first
@@ -146,6 +161,10 @@ CalibrationData PrepareCalibrationData(const PlotLog& log, const Sensors& sensor
         while (end < cut[t + 1] && data.plots[order[end]].target == first.target &&
                data.plots[order[end]].time_s - first.time_s <= kSimultaneousWindowS) {
           ++end;
+        }
+        if (order_given) {
+          for (size_t j = std::max<size_t>(k, 1); j < std::min(end + 1, order.size()); ++j)
+            CHECK(before(order[j - 1], order[j])) << "group order: not by target, time and index at " << j;
         }
         group.members.assign(order.begin() + static_cast<long>(k), order.begin() + static_cast<long>(end));
         std::sort(group.members.begin(), group.members.end(), [&](int a, int b) {

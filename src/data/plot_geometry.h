@@ -59,7 +59,11 @@ struct CalibrationData {
 // (naming the first line) and for two plots of the same target by the same
 // radar in one instant (naming both lines), and for a radar whose noise
 // sigma is not positive (the residuals are divided by it).
-CalibrationData PrepareCalibrationData(const PlotLog& log, const Sensors& sensors);
+// group_order: the plots already in the order the groups are formed in
+// (by target, time_s and index: io/validation's ValidationReport::
+// group_order), or empty to sort them here; checked as it is used.
+CalibrationData PrepareCalibrationData(const PlotLog& log, const Sensors& sensors,
+                                       std::vector<int> group_order = {});
 
 }  // namespace radreg
 

@@ -170,26 +170,74 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
     });
   };
 
-  // 4. Duplicates: one radar, one target, time_s within the window.
+  // One order serves checks 4 and 6 and the groups of
+  // data/plot_geometry: by target, time and index (the stable order by
+  // target and time).
+  fill_keys(true);
+  SortDistinctKeys(&keys, &scratch, threads, [](const Key& a, const Key& b) {
+    if (a.target != b.target) return a.target < b.target;
+    if (a.time_s != b.time_s) return a.time_s < b.time_s;
+    return a.index < b.index;
+  });
+  report.group_order.resize(keys.size());
+  ParallelForChunks(chunks, threads, [&](int c) {
+    for (int k = c * kChunk; k < std::min(n, (c + 1) * kChunk); ++k) report.group_order[k] = keys[k].index;
+  });
+
+  // 4. Duplicates: one radar, one target, time_s within the window. In
+  // this order a radar's plots of one target follow each other by time
+  // (ties by index), as in an order by radar, target and time: each plot
+  // is compared with the radar's previous plot of the same target.
   {
-    fill_keys(true);
-    SortDistinctKeys(&keys, &scratch, threads, [](const Key& a, const Key& b) {
-      if (a.radar != b.radar) return a.radar < b.radar;
-      if (a.target != b.target) return a.target < b.target;
-      if (a.time_s != b.time_s) return a.time_s < b.time_s;
-      return a.index < b.index;
-    });
     Findings duplicates;
-    for (size_t k = 1; k < keys.size(); ++k) {
-      const Key &ka = keys[k - 1], &kb = keys[k];
-      if (ka.radar != kb.radar || ka.target != kb.target || kb.time_s - ka.time_s > kSimultaneousWindowS) continue;
-      const Plot &a = plots[ka.index], &b = plots[kb.index];
-      duplicates.Add(std::max(a.line, b.line), "time_s",
-                     "radar " + log.radar_ids[a.radar] + " has two plots of target " + log.target_ids[a.target] +
-                         " at the same time (" + Lines(log, a.line, b.line) + ", time_s " + FormatDouble(a.time_s) +
-                         " and " + FormatDouble(b.time_s) + "; plots within 1 ms are simultaneous)");
+    std::vector<size_t> previous(n_radars, 0);  // position + 1 of the radar's last plot of this target; 0: none
+    size_t target_start = 0;
+    for (size_t k = 0; k < keys.size(); ++k) {
+      if (k > 0 && keys[k].target != keys[k - 1].target) target_start = k;
+      size_t& last = previous[keys[k].radar];
+      if (last > target_start) {
+        const Key &ka = keys[last - 1], &kb = keys[k];
+        if (kb.time_s - ka.time_s <= kSimultaneousWindowS) {
+          const Plot &a = plots[ka.index], &b = plots[kb.index];
+          duplicates.Add(std::max(a.line, b.line), "time_s",
+                         "radar " + log.radar_ids[a.radar] + " has two plots of target " + log.target_ids[a.target] +
+                             " at the same time (" + Lines(log, a.line, b.line) + ", time_s " +
+                             FormatDouble(a.time_s) + " and " + FormatDouble(b.time_s) +
+                             "; plots within 1 ms are simultaneous)");
+        }
+      }
+      last = k + 1;
     }
     duplicates.ThrowIfAny(log, plots_file, "such pairs");
+  }
+
+  // 6. Simultaneous groups, formed as data/plot_geometry forms them (the
+  // order above), counted now; check 6's findings come after check 5's.
+  report.groups_by_radars.assign(static_cast<size_t>(report.radars) + 1, 0);
+  {
+    std::vector<long> radar_in_group(n_radars, -1);  // the last group that had a plot of the radar
+    for (size_t k = 0; k < keys.size();) {
+      const Key& first = keys[k];
+      size_t radars = 0;  // distinct radars of the group
+      size_t end = k;
+      while (end < keys.size() && keys[end].target == first.target &&
+             keys[end].time_s - first.time_s <= kSimultaneousWindowS) {
+        long& seen = radar_in_group[keys[end].radar];
+        if (seen != static_cast<long>(k)) {
+          seen = static_cast<long>(k);
+          ++radars;
+        }
+        ++end;
+      }
+      ++report.groups;
+      ++report.groups_by_radars[radars];
+      if (radars >= 2) {
+        ++report.simultaneous_groups;
+      } else {
+        report.plots_unpaired += static_cast<long>(end - k);
+      }
+      k = end;
+    }
   }
 
   // 5. Platform motion: consecutive plots of one radar, by time.
@@ -240,39 +288,7 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
     jumps.ThrowIfAny(log, plots_file, "impossible platform moves");
   }
 
-  // 6. Simultaneous groups, formed as data/plot_geometry forms them (the
-  // stable order by target and time: ties by index).
-  fill_keys(true);
-  SortDistinctKeys(&keys, &scratch, threads, [](const Key& a, const Key& b) {
-    if (a.target != b.target) return a.target < b.target;
-    if (a.time_s != b.time_s) return a.time_s < b.time_s;
-    return a.index < b.index;
-  });
   scratch = {};
-  report.groups_by_radars.assign(static_cast<size_t>(report.radars) + 1, 0);
-  std::vector<long> radar_in_group(n_radars, -1);  // the last group that had a plot of the radar
-  for (size_t k = 0; k < keys.size();) {
-    const Key& first = keys[k];
-    size_t radars = 0;  // distinct radars of the group
-    size_t end = k;
-    while (end < keys.size() && keys[end].target == first.target &&
-           keys[end].time_s - first.time_s <= kSimultaneousWindowS) {
-      long& seen = radar_in_group[keys[end].radar];
-      if (seen != static_cast<long>(k)) {
-        seen = static_cast<long>(k);
-        ++radars;
-      }
-      ++end;
-    }
-    ++report.groups;
-    ++report.groups_by_radars[radars];
-    if (radars >= 2) {
-      ++report.simultaneous_groups;
-    } else {
-      report.plots_unpaired += static_cast<long>(end - k);
-    }
-    k = end;
-  }
   keys = {};
   // Whether two radars share a target id at all (at any times).
   std::vector<int> first_radar_of(log.target_ids.size(), -1);

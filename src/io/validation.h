@@ -72,6 +72,10 @@ struct ValidationReport {
   // Findings that do not stop the run, one sentence each, naming the file
   // (ValidatePlotLog also logs each as a warning).
   std::vector<std::string> messages;
+  // The plots (indices into the log) in the order the groups are formed
+  // in: by target, time_s and index. For PrepareCalibrationData, which
+  // then need not sort them again; not part of any report.
+  std::vector<int> group_order;
 };
 
 struct ValidationOptions {

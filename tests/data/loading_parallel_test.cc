@@ -172,6 +172,102 @@ TEST(LoadingParallel, GroupsAndCountsAreThoseOfOneSequentialPass) {
     ++count[p.radar];
   }
   for (int r = 0; r < 3; ++r) EXPECT_EQ(data.mean_range_m[r], sum[r] / count[r]);  // same order: same bits
+
+  // The validation's order handed on: the same groups, without a sort.
+  std::vector<int> sorted(log.plots.size());
+  std::iota(sorted.begin(), sorted.end(), 0);
+  std::stable_sort(sorted.begin(), sorted.end(), [&](int a, int b) {
+    if (log.plots[a].target != log.plots[b].target) return log.plots[a].target < log.plots[b].target;
+    return log.plots[a].time_s < log.plots[b].time_s;
+  });
+  EXPECT_EQ(report.group_order, sorted);
+  const CalibrationData handed = PrepareCalibrationData(log, sensors, report.group_order);
+  ASSERT_EQ(handed.groups.size(), expected.size());
+  for (size_t g = 0; g < expected.size(); ++g) ASSERT_EQ(handed.groups[g].members, expected[g]) << g;
+}
+
+// An order that is not the groups' (two plots swapped, an index out of
+// range, a short one) is a programming error: refused, never grouped.
+TEST(LoadingParallelDeathTest, AHandedOrderThatIsNotTheGroupsOrderIsRefused) {
+  const PlotLog log = BigLog(13);
+  const Sensors sensors = ThreeRadars();
+  const std::vector<int> order = ValidatePlotLog(log, sensors, ValidationOptions{}).group_order;
+  std::vector<int> swapped = order;
+  std::swap(swapped[1000], swapped[90000]);
+  EXPECT_DEATH(PrepareCalibrationData(log, sensors, swapped), "not by target, time and index");
+  std::vector<int> outside = order;
+  outside[5] = static_cast<int>(order.size());
+  EXPECT_DEATH(PrepareCalibrationData(log, sensors, outside), "out of range");
+  std::vector<int> shorter(order.begin(), order.end() - 1);
+  EXPECT_DEATH(PrepareCalibrationData(log, sensors, shorter), "another plot log");
+}
+
+// The duplicate check read from the groups' order (by target, time) finds
+// what a comparison of each radar's consecutive plots of a target (an
+// order by radar, target, time) finds: the same earliest later line and
+// the same count, on logs dense with near-simultaneous stamps.
+TEST(LoadingParallel, DuplicatesAreThoseOfEachRadarsConsecutivePlotsOfATarget) {
+  for (unsigned seed = 0; seed < 30; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    PlotLog log;
+    log.source = "dense.csv";
+    log.radar_ids = {"R1", "R2", "R3"};
+    log.target_ids = {"T0", "T1", "T2", "T3"};
+    const int n = seed < 20 ? 40 : 50000;  // the last ones on the parallel sorts
+    for (int i = 0; i < n; ++i) {
+      Plot p;
+      p.radar = static_cast<int>(rng() % 3);
+      p.target = static_cast<int>(rng() % 4);
+      // Stamps on a 0.4 ms grid with ties: some within 1 ms, some not.
+      p.time_s = (seed < 20 ? 0.0004 : 0.004) * static_cast<double>(rng() % (seed < 20 ? 60 : 400000));
+      p.measured = {60000.0, 0.5, 0.05};
+      p.radar_position = {40.0 + 0.1 * p.radar, 116.0, 10.0};
+      p.line = i + 2;
+      log.plots.push_back(p);
+    }
+    // The reference: sort by (radar, target, time, index), compare neighbours.
+    std::vector<int> order(log.plots.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      const Plot &x = log.plots[a], &y = log.plots[b];
+      if (x.radar != y.radar) return x.radar < y.radar;
+      if (x.target != y.target) return x.target < y.target;
+      if (x.time_s != y.time_s) return x.time_s < y.time_s;
+      return a < b;
+    });
+    long count = 0, first_line = 0, first_other = 0;
+    for (size_t k = 1; k < order.size(); ++k) {
+      const Plot &a = log.plots[order[k - 1]], &b = log.plots[order[k]];
+      if (a.radar != b.radar || a.target != b.target || b.time_s - a.time_s > kSimultaneousWindowS) continue;
+      const long later = std::max(a.line, b.line);
+      if (++count == 1 || later < first_line) {
+        first_line = later;
+        first_other = std::min(a.line, b.line);
+      }
+    }
+    std::string what;
+    try {
+      ValidatePlotLog(log, ThreeRadars(), ValidationOptions{});
+    } catch (const InputError& e) {
+      what = e.what();
+    }
+    if (count == 0) {
+      EXPECT_EQ(what.find("at the same time"), std::string::npos) << seed << ": " << what;
+      continue;
+    }
+    const std::string at = "dense.csv:" + std::to_string(first_line) + ": time_s: ";
+    EXPECT_EQ(what.rfind(at, 0), 0u) << seed << ": " << what;
+    EXPECT_NE(what.find("(lines " + std::to_string(first_other) + " and " + std::to_string(first_line)),
+              std::string::npos)
+        << seed << ": " << what;
+    if (count > 1) {
+      EXPECT_NE(what.find("(and " + std::to_string(count - 1) + " more such pairs)"), std::string::npos)
+          << seed << ": " << what;
+    } else {
+      EXPECT_EQ(what.find("more such pairs"), std::string::npos) << seed << ": " << what;
+    }
+  }
 }
 
 // Two plots of one radar and target within 1 ms, once near the start of the
