@@ -488,96 +488,134 @@ ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Opt
   // the polish (its exact minimum: the Gauss-Newton step with W and J̃
   // held, the priors and held biases as Ceres has them), then re-linearised
   // at the new biases. Stops at the fixed point (batch_problem.h).
+  //
+  // A large problem (the aggregated path) first runs the same iteration on
+  // a sample of about BatchOptions::pairwise_sample_pairs pairs, scaled to
+  // the whole, until its step is below kPairwiseSampleTolerance: from the
+  // prior mean (at 10⁶ pairs ~5·10³ σ away) to within a few σ of the
+  // fixed point at a fifteenth of a pass each. The whole then starts
+  // there, its own start linearisation never made (it is made only when
+  // used, PairwiseNormalEquations::Relinearise). Only the start changes:
+  // the fixed point and the stopping rule are the whole problem's.
   ceres::Solver::Summary total;
   bool have_total = false;
   bool converged = false;
   double last_step = 0.0;
-  double relaxation = 1.0;
   pairwise_outer_iterations_ = 0;
-  AndersonAcceleration acceleration(kPairwiseAccelerationMemory);
-  bool accelerated = false;  // the current iterate was extrapolated
+  pairwise_sample_iterations_ = 0;
   // BatchOptions::max_iterations bounds the LM iterations of all the
   // outer iterations together.
   int lm_iterations = 0;
-  for (int outer = 0; outer < kMaxPairwiseOuterIterations && lm_iterations < options_.max_iterations; ++outer) {
-    const std::vector<BiasVector> before = biases_;
-    const BiasInformation info = ComputeBiasInformation(*this);
-    ceres::Solver::Options inner = o;
-    inner.max_num_iterations = options_.max_iterations - lm_iterations;
-    ceres::Solver::Summary summary;
-    ceres::Solve(inner, problem_.get(), &summary);
-    lm_iterations += std::max(1, static_cast<int>(summary.iterations.size()) - 1);
-    ++pairwise_outer_iterations_;
-    if (!have_total) {
-      total = summary;
-      have_total = true;
-    } else {
-      const double initial = total.initial_cost;
-      // Iteration 0 of a later solve is the previous one's end.
-      std::vector<ceres::IterationSummary> iterations = std::move(total.iterations);
-      iterations.insert(iterations.end(), summary.iterations.begin() + (summary.iterations.empty() ? 0 : 1),
-                        summary.iterations.end());
-      total = summary;
-      total.iterations = std::move(iterations);
-      total.initial_cost = initial;
-    }
-    if (!summary.IsSolutionUsable()) break;
-    polish_ = PolishMinimum(problem_.get(), options_.threads);
-    const int n = kNumBiases * static_cast<int>(biases_.size());
-    Eigen::VectorXd x(n), g(n);
-    for (size_t r = 0; r < biases_.size(); ++r)
-      for (int b = 0; b < kNumBiases; ++b) {
-        x[kNumBiases * r + b] = before[r][b];
-        g[kNumBiases * r + b] = biases_[r][b];
+  // The outer iterations on the linear model that relinearise() makes,
+  // until a step below `tolerance`; false when a solve was not usable.
+  const auto iterate = [&](double tolerance, int* outer_count, const std::function<void()>& relinearise) {
+    double relaxation = 1.0;
+    AndersonAcceleration acceleration(kPairwiseAccelerationMemory);
+    bool accelerated = false;  // the current iterate was extrapolated
+    converged = false;
+    for (int outer = 0; outer < kMaxPairwiseOuterIterations && lm_iterations < options_.max_iterations; ++outer) {
+      const std::vector<BiasVector> before = biases_;
+      const BiasInformation info = ComputeBiasInformation(*this);
+      ceres::Solver::Options inner = o;
+      inner.max_num_iterations = options_.max_iterations - lm_iterations;
+      ceres::Solver::Summary summary;
+      ceres::Solve(inner, problem_.get(), &summary);
+      lm_iterations += std::max(1, static_cast<int>(summary.iterations.size()) - 1);
+      ++*outer_count;
+      if (!have_total) {
+        total = summary;
+        have_total = true;
+      } else {
+        const double initial = total.initial_cost;
+        // Iteration 0 of a later solve is the previous one's end.
+        std::vector<ceres::IterationSummary> iterations = std::move(total.iterations);
+        iterations.insert(iterations.end(), summary.iterations.begin() + (summary.iterations.empty() ? 0 : 1),
+                          summary.iterations.end());
+        total = summary;
+        total.iterations = std::move(iterations);
+        total.initial_cost = initial;
       }
-    const Eigen::MatrixXd metric = info.data + info.prior;
-    const Eigen::VectorXd delta = g - x;
-    const double step = std::sqrt(std::max(0.0, delta.dot(metric * delta)));
-    // Near the fixed point the map contracts and the full step is taken.
-    // Where it does not (gross errors: a pair of plots of two targets fuses
-    // to a point of neither), a step longer than the last is halved, and
-    // the relaxation stays until the steps shrink again.
-    // (Only steps of more than 1 σ: below, rounding and the contraction's
-    // own wobble decide which of two tiny steps is the longer.)
-    // A step that grew after an accelerated one (x extrapolated from the
-    // history, fixed_point_acceleration.h) only restarts the history from
-    // here: the plain step decides.
-    const bool grew = outer > 0 && step > last_step;
-    if (step <= 1.0) {
-      relaxation = 1.0;
-    } else if (grew && !accelerated) {
-      relaxation = std::max(relaxation / 2, 1.0 / 64);
-    }
-    converged = step < kPairwiseFixedPointTolerance;
-    VLOG(1) << "pairwise fixed point, outer iteration " << pairwise_outer_iterations_ << ": step " << step
-            << " sigma" << (accelerated ? " (from an accelerated iterate)" : "");
-    if (grew || relaxation < 1.0) acceleration.Reset();
-    // The next iterate: F(x) itself (biases_) when converged, else the
-    // relaxed step or the accelerated one.
-    Eigen::VectorXd next = g;
-    accelerated = false;
-    if (!converged) {
-      if (relaxation < 1.0) {
-        next = x + relaxation * (g - x);
-      } else if (options_.pairwise_accelerate) {
-        next = acceleration.Next(x, g, metric);
-        accelerated = acceleration.history() > 1;
+      if (!summary.IsSolutionUsable()) return false;
+      polish_ = PolishMinimum(problem_.get(), options_.threads);
+      const int n = kNumBiases * static_cast<int>(biases_.size());
+      Eigen::VectorXd x(n), g(n);
+      for (size_t r = 0; r < biases_.size(); ++r)
+        for (int b = 0; b < kNumBiases; ++b) {
+          x[kNumBiases * r + b] = before[r][b];
+          g[kNumBiases * r + b] = biases_[r][b];
+        }
+      const Eigen::MatrixXd metric = info.data + info.prior;
+      const Eigen::VectorXd delta = g - x;
+      const double step = std::sqrt(std::max(0.0, delta.dot(metric * delta)));
+      // Near the fixed point the map contracts and the full step is taken.
+      // Where it does not (gross errors: a pair of plots of two targets fuses
+      // to a point of neither), a step longer than the last is halved, and
+      // the relaxation stays until the steps shrink again.
+      // (Only steps of more than 1 σ: below, rounding and the contraction's
+      // own wobble decide which of two tiny steps is the longer.)
+      // A step that grew after an accelerated one (x extrapolated from the
+      // history, fixed_point_acceleration.h) only restarts the history from
+      // here: the plain step decides.
+      const bool grew = outer > 0 && step > last_step;
+      if (step <= 1.0) {
+        relaxation = 1.0;
+      } else if (grew && !accelerated) {
+        relaxation = std::max(relaxation / 2, 1.0 / 64);
       }
+      converged = step < tolerance;
+      VLOG(1) << "pairwise fixed point" << (tolerance == kPairwiseFixedPointTolerance ? "" : " (sample)")
+              << ", outer iteration " << *outer_count << ": step " << step << " sigma"
+              << (accelerated ? " (from an accelerated iterate)" : "");
+      if (grew || relaxation < 1.0) acceleration.Reset();
+      // The next iterate: F(x) itself (biases_) when converged, else the
+      // relaxed step or the accelerated one.
+      Eigen::VectorXd next = g;
+      accelerated = false;
+      if (!converged) {
+        if (relaxation < 1.0) {
+          next = x + relaxation * (g - x);
+        } else if (options_.pairwise_accelerate) {
+          next = acceleration.Next(x, g, metric);
+          accelerated = acceleration.history() > 1;
+        }
+      }
+      for (size_t r = 0; r < biases_.size(); ++r)
+        for (int b = 0; b < kNumBiases; ++b)
+          if (!fixed_[r][b]) biases_[r][b] = next[kNumBiases * r + b];
+      last_step = step;
+      // At the fixed point the aggregated path keeps the linear model it
+      // has (at x, less than 1e-8 σ from the solution g in the information
+      // metric): a pass over the pairs re-linearised at g would change the
+      // information and the cost there only by that step's first-order
+      // effect (~1e-8 of a σ's worth), the estimate not at all. The
+      // per-block paths re-linearise, for their robust weights.
+      if (converged && pairwise_normal_ != nullptr && tolerance == kPairwiseFixedPointTolerance) break;
+      relinearise();
+      if (converged) break;
     }
-    for (size_t r = 0; r < biases_.size(); ++r)
-      for (int b = 0; b < kNumBiases; ++b)
-        if (!fixed_[r][b]) biases_[r][b] = next[kNumBiases * r + b];
-    last_step = step;
-    // At the fixed point the aggregated path keeps the linear model it
-    // has (at x, less than 1e-8 σ from the solution g in the information
-    // metric): a pass over the pairs re-linearised at g would change the
-    // information and the cost there only by that step's first-order
-    // effect (~1e-8 of a σ's worth), the estimate not at all. The
-    // per-block paths re-linearise, for their robust weights.
-    if (converged && pairwise_normal_ != nullptr) break;
-    Relinearise();
-    if (converged) break;
+    return true;
+  };
+  const int stride = pairwise_normal_ != nullptr ? pairwise_normal_->SampleStride(options_.pairwise_sample_pairs) : 1;
+  bool usable = true;
+  if (stride > 1) {
+    const auto sample = [&] {
+      std::vector<const double*> slots;
+      for (int r : pairwise_normal_->slot_radars()) slots.push_back(biases_[r].data());
+      pairwise_normal_->RelineariseSampled(slots.data(), stride);
+    };
+    sample();  // in place of the start's linearisation
+    // Its last step re-linearises the whole (pending: made when used).
+    usable = iterate(kPairwiseSampleTolerance, &pairwise_sample_iterations_, [&] {
+      if (converged) {
+        Relinearise();
+      } else {
+        sample();
+      }
+    });
+    if (usable && !converged) Relinearise();  // out of iterations: the whole from here
+    last_step = 0.0;
   }
+  if (usable) iterate(kPairwiseFixedPointTolerance, &pairwise_outer_iterations_, [&] { Relinearise(); });
   solved_ = true;
   if (attitude_cache_) attitude_cache_->Update();
   if (total.IsSolutionUsable()) {
@@ -588,7 +626,12 @@ ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Opt
     if (converged) {
       total.termination_type = ceres::CONVERGENCE;
       total.message = "pairwise (fused geometry): fixed point in " + std::to_string(pairwise_outer_iterations_) +
-                      " outer iterations; last: " + total.message;
+                      " outer iterations" +
+                      (pairwise_sample_iterations_ > 0
+                           ? " (from " + std::to_string(pairwise_sample_iterations_) + " on a sample of 1/" +
+                                 std::to_string(stride) + " of the pairs)"
+                           : std::string()) +
+                      "; last: " + total.message;
     } else {
       total.termination_type = ceres::NO_CONVERGENCE;
       total.message = "pairwise (fused geometry): no fixed point in " + std::to_string(pairwise_outer_iterations_) +

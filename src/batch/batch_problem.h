@@ -114,6 +114,10 @@ PairwiseGeometry ParsePairwiseGeometry(const std::string& s);  // throws InputEr
 // kPairwiseAccelerationMemory differences, unless
 // BatchOptions::pairwise_accelerate is false (the plain iteration).
 inline constexpr double kPairwiseFixedPointTolerance = 1e-8;
+// The sample's outer iterations (BatchOptions::pairwise_sample_pairs) stop
+// at a step below this (σ of the whole): the sample's own fixed point is
+// some √stride σ from the whole's, so a finer one gains nothing.
+inline constexpr double kPairwiseSampleTolerance = 1.0;
 inline constexpr int kMaxPairwiseOuterIterations = 100;
 inline constexpr int kPairwiseAccelerationMemory = 5;
 
@@ -135,6 +139,11 @@ struct BatchOptions {
   // Fused geometry: accelerate the outer iteration (same fixed point; false:
   // the plain iteration, which the tests compare against).
   bool pairwise_accelerate = true;
+  // Fused geometry without a loss: a problem of at least 4 times this many
+  // pairs starts its outer iteration on every k-th chunk of them (about
+  // this many, scaled to the whole) until within ~1 σ (same fixed point;
+  // 0: never; batch_problem.cc SolveFusedPairwise).
+  long pairwise_sample_pairs = 65536;
   TrajectoryOptions trajectory;  // Formulation::kTrajectory only
   // Per-solve log lines (Ceres' brief report, the result's warnings) at
   // INFO / WARNING (true) or VLOG(1) (false: inside a study,
@@ -228,6 +237,8 @@ class BatchProblem {
   int single_radar_groups() const { return single_radar_groups_; }
   // Fused pairwise geometry: the outer iterations of the last Solve().
   int pairwise_outer_iterations() const { return pairwise_outer_iterations_; }
+  // Those on a sample first (BatchOptions::pairwise_sample_pairs).
+  int pairwise_sample_iterations() const { return pairwise_sample_iterations_; }
   int multi_radar_groups() const { return multi_radar_groups_; }
 
   // Target positions (ECEF, m) of the ML target blocks, in block order.
@@ -284,6 +295,7 @@ class BatchProblem {
   int single_radar_groups_ = 0;
   int multi_radar_groups_ = 0;
   int pairwise_outer_iterations_ = 0;
+  int pairwise_sample_iterations_ = 0;
 };
 
 }  // namespace radreg

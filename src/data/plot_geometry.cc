@@ -121,11 +121,14 @@ CalibrationData PrepareCalibrationData(const PlotLog& log, const Sensors& sensor
       for (int i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i)
         keys[i] = {data.plots[i].target, data.plots[i].time_s, i};
     });
-    SortDistinctKeys(&keys, threads, [](const Key& a, const Key& b) {
-      if (a.target != b.target) return a.target < b.target;
-      if (a.time_s != b.time_s) return a.time_s < b.time_s;
-      return a.index < b.index;
-    });
+    std::vector<Key> scratch;
+    BucketSortDistinctKeys(
+        &keys, &scratch, static_cast<int>(log.target_ids.size()), threads, [](const Key& k) { return k.target; },
+        [](const Key& a, const Key& b) {
+          if (a.target != b.target) return a.target < b.target;
+          if (a.time_s != b.time_s) return a.time_s < b.time_s;
+          return a.index < b.index;
+        });
     order.resize(keys.size());
     for (size_t k = 0; k < keys.size(); ++k) order[k] = keys[k].index;
   } else {
@@ -147,7 +150,12 @@ CalibrationData PrepareCalibrationData(const PlotLog& log, const Sensors& sensor
     while (k > 0 && k < order.size() && data.plots[order[k]].target == data.plots[order[k - 1]].target) ++k;
     cut[t] = k;
   }
+  // Room for a group per plot (address space only: the pages are touched
+  // as groups are written), so that no part's vector grows by copying;
+  // the first part's, room for all, becomes the result.
   std::vector<std::vector<PlotGroup>> part_groups(parts);
+  part_groups[0].reserve(order.size());
+  for (size_t t = 1; t < parts; ++t) part_groups[t].reserve(cut[t + 1] - cut[t]);
   std::vector<std::exception_ptr> part_error(parts);
   ParallelForChunks(static_cast<int>(parts), threads, [&](int t) {
     try {
@@ -194,10 +202,11 @@ CalibrationData PrepareCalibrationData(const PlotLog& log, const Sensors& sensor
     if (part_error[t]) std::rethrow_exception(part_error[t]);
     total += part_groups[t].size();
   }
-  data.groups.reserve(total);
-  for (std::vector<PlotGroup>& groups : part_groups) {
-    for (PlotGroup& g : groups) data.groups.push_back(std::move(g));
+  data.groups = std::move(part_groups[0]);
+  for (size_t t = 1; t < parts; ++t) {
+    for (PlotGroup& g : part_groups[t]) data.groups.push_back(std::move(g));
   }
+  CHECK_EQ(data.groups.size(), total);
   return data;
 }
 

@@ -174,11 +174,13 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
   // data/plot_geometry: by target, time and index (the stable order by
   // target and time).
   fill_keys(true);
-  SortDistinctKeys(&keys, &scratch, threads, [](const Key& a, const Key& b) {
-    if (a.target != b.target) return a.target < b.target;
-    if (a.time_s != b.time_s) return a.time_s < b.time_s;
-    return a.index < b.index;
-  });
+  BucketSortDistinctKeys(
+      &keys, &scratch, static_cast<int>(log.target_ids.size()), threads, [](const Key& k) { return k.target; },
+      [](const Key& a, const Key& b) {
+        if (a.target != b.target) return a.target < b.target;
+        if (a.time_s != b.time_s) return a.time_s < b.time_s;
+        return a.index < b.index;
+      });
   report.group_order.resize(keys.size());
   ParallelForChunks(chunks, threads, [&](int c) {
     for (int k = c * kChunk; k < std::min(n, (c + 1) * kChunk); ++k) report.group_order[k] = keys[k].index;
@@ -243,11 +245,13 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
   // 5. Platform motion: consecutive plots of one radar, by time.
   {
     fill_keys(false);
-    SortDistinctKeys(&keys, &scratch, threads, [](const Key& a, const Key& b) {
-      if (a.radar != b.radar) return a.radar < b.radar;
-      if (a.time_s != b.time_s) return a.time_s < b.time_s;
-      return a.index < b.index;
-    });
+    BucketSortDistinctKeys(
+        &keys, &scratch, static_cast<int>(n_radars), threads, [](const Key& k) { return k.radar; },
+        [](const Key& a, const Key& b) {
+          if (a.radar != b.radar) return a.radar < b.radar;
+          if (a.time_s != b.time_s) return a.time_s < b.time_s;
+          return a.index < b.index;
+        });
     // Each plot's platform position in ECEF, in the sorted order.
     std::vector<Eigen::Vector3d> ecef(plots.size());
     ParallelForChunks(chunks, threads, [&](int c) {

@@ -110,6 +110,33 @@ void SortDistinctKeys(std::vector<T>* keys, int threads, Less less) {
   SortDistinctKeys(keys, &scratch, threads, less);
 }
 
+// The order SortDistinctKeys gives, for keys ordered first by a small
+// integer bucket(key) in [0, buckets) (a radar's or a target's index) and
+// then by the rest of `less`: a stable counting sort by bucket, O(n), and
+// a sort of each bucket's keys only if they are not already in order. The
+// keys of a log in time order, filled in plot order, are already in order
+// by time within every radar and target: no comparison sort at all.
+// `less` must be a strict total order consistent with the buckets
+// (bucket(a) < bucket(b) implies less(a, b)); `scratch` as above.
+template <typename T, typename Bucket, typename Less>
+void BucketSortDistinctKeys(std::vector<T>* keys, std::vector<T>* scratch, int buckets, int threads, Bucket bucket,
+                            Less less) {
+  const size_t n = keys->size();
+  std::vector<size_t> start(static_cast<size_t>(buckets) + 1, 0);
+  for (const T& k : *keys) ++start[static_cast<size_t>(bucket(k)) + 1];
+  for (int b = 0; b < buckets; ++b) start[b + 1] += start[b];
+  scratch->resize(n);
+  std::vector<size_t> next(start.begin(), start.end() - 1);
+  for (const T& k : *keys) (*scratch)[next[static_cast<size_t>(bucket(k))]++] = k;
+  keys->swap(*scratch);
+  T* const data = keys->data();
+  ParallelForChunks(buckets, threads, [&](int b) {
+    T* const first = data + start[b];
+    T* const last = data + start[b + 1];
+    if (!std::is_sorted(first, last, less)) std::sort(first, last, less);
+  });
+}
+
 }  // namespace radreg
 
 #endif  // RADREG_UTIL_PARALLEL_FOR_H_

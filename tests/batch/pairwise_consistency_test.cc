@@ -217,6 +217,41 @@ TEST_P(AccelerationKeepsTheFixedPoint, SameEstimate) {
   }
 }
 
+// A start on a sample of the pairs (BatchOptions::pairwise_sample_pairs:
+// every 4th or 5th chunk of pairs and of groups here) reaches the whole problem's fixed
+// point: within 1e-7 σ of the iteration from the prior mean, as the
+// accelerated iteration above, in no more passes over all the pairs. Two
+// radars (pairs) and three (groups, sampled by chunks of 256 as well).
+TEST_P(AccelerationKeepsTheFixedPoint, SampleStartSameEstimate) {
+  for (const Problem& p : {WithTargets(Chen2012(), 40, 500), WithThirdRadar(WithTargets(Chen2012(), 30, 300))}) {
+    const SimulatedRun run = Simulate(p, 4, SimulationOptions{});
+    const CalibrationData data = PrepareCalibrationData(run.plots, run.sensors);
+    BatchOptions whole = Options(Formulation::kPairwise, GetParam());
+    whole.pairwise_sample_pairs = 0;
+    BatchOptions sampled = whole;
+    sampled.pairwise_sample_pairs = p.radars.size() == 2 ? 4096 : 2048;
+    const auto start = PriorMeans(data, run.sensors);
+    BatchProblem bp_whole(data, run.sensors, whole, start);
+    BatchProblem bp_sampled(data, run.sensors, sampled, start);
+    ASSERT_EQ(bp_whole.Solve().termination_type, ceres::CONVERGENCE);
+    ASSERT_EQ(bp_sampled.Solve().termination_type, ceres::CONVERGENCE);
+    EXPECT_EQ(bp_whole.pairwise_sample_iterations(), 0);
+    EXPECT_GT(bp_sampled.pairwise_sample_iterations(), 0) << p.radars.size() << " radars";
+    // Passes over all the pairs: the start's (whole only) and one per outer
+    // iteration but the last.
+    EXPECT_LE(bp_sampled.pairwise_outer_iterations() - 1, bp_whole.pairwise_outer_iterations());
+    const CalibrationResult r = RunBatch(data, run.sensors, whole, true, start);
+    for (int i = 0; i < r.space.size(); ++i) {
+      const auto s = r.Std(i);
+      ASSERT_TRUE(s) << r.space.names[i];
+      const int radar = r.space.radar[i], bias = r.space.bias[i];
+      EXPECT_NEAR(bp_sampled.biases()[radar][bias], bp_whole.biases()[radar][bias], 1e-7 * *s)
+          << p.radars.size() << " radars, " << r.space.names[i];
+      EXPECT_NEAR(bp_sampled.biases()[radar][bias], r.biases[radar][bias], 1e-7 * *s) << r.space.names[i];
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Models, AccelerationKeepsTheFixedPoint,
                          ::testing::Values(ModelKind::kRotation, ModelKind::kAbcm),
                          [](const auto& info) { return std::string(ModelName(info.param)); });

@@ -57,6 +57,38 @@ TEST(SortDistinctKeys, IsStdSortOnEveryThreadCountAndSize) {
   }
 }
 
+// The bucket sort gives std::sort's order: buckets empty, in order, out of
+// order (shuffled) and all in one, on every thread count.
+TEST(BucketSortDistinctKeys, IsStdSortOnEveryThreadCountAndSize) {
+  std::mt19937_64 rng(8);
+  for (const size_t n : {size_t{0}, size_t{1}, size_t{5}, size_t{1} << 15, size_t{100001}}) {
+    for (const int buckets : {1, 3, 50}) {
+      for (const bool in_order : {true, false}) {
+        std::vector<Key> keys(n);
+        for (size_t i = 0; i < n; ++i)
+          keys[i] = {static_cast<int>(rng() % buckets), static_cast<double>(rng() % 5), static_cast<int>(i)};
+        if (in_order) {
+          // Times non-decreasing in index order within each bucket, as a
+          // log in time order fills them.
+          std::vector<double> last(buckets, 0.0);
+          for (Key& k : keys) k.t = last[k.a] += static_cast<double>(rng() % 2);
+        } else {
+          std::shuffle(keys.begin(), keys.end(), rng);
+        }
+        std::vector<Key> expected = keys;
+        std::sort(expected.begin(), expected.end(), Less);
+        for (const int threads : {1, 2, 3}) {
+          std::vector<Key> sorted = keys, scratch(7);
+          BucketSortDistinctKeys(&sorted, &scratch, buckets, threads, [](const Key& k) { return k.a; }, Less);
+          ASSERT_EQ(sorted.size(), n);
+          for (size_t i = 0; i < n; ++i)
+            ASSERT_EQ(sorted[i].index, expected[i].index) << n << " " << buckets << " " << in_order << " " << i;
+        }
+      }
+    }
+  }
+}
+
 // A log of 3 radars and 60 targets, 1000 scans, in shuffled order: each
 // radar sees each target on most scans, stamps jittered within 1 ms or
 // just beyond, so that groups are of 1, 2 and 3 radars and some stamps of

@@ -308,7 +308,7 @@ NormalEquations PairwiseNormalEquations::AccumulateModel(double const* const* bi
 }
 
 template <class Model>
-NormalEquations PairwiseNormalEquations::AccumulateFused(double const* const* bias,
+NormalEquations PairwiseNormalEquations::AccumulateFused(double const* const* bias, int stride,
                                                          int* zenith_undecidable) const {
   const int slots = static_cast<int>(slot_radars_.size());
   SlotFrames frames(bias, slots);  // what depends on the biases only
@@ -331,8 +331,11 @@ NormalEquations PairwiseNormalEquations::AccumulateFused(double const* const* bi
   const int group_chunks = ChunkCount(static_cast<long>(groups_.size()), kGroupsPerChunk);
   std::vector<NormalEquationSums> sums(pair_chunks + group_chunks, NormalEquationSums(slots));
   std::vector<int> undecidable(pair_chunks + group_chunks, 0);  // at the zenith (residuals/zenith_branch.h)
+  // A sample: the chunks k * stride of the pairs' and of the groups'.
+  const bool sampled = stride > 1;
   ParallelForChunks(pair_chunks + group_chunks, threads_, [&](int chunk) {
     NormalEquationSums& out = sums[chunk];
+    if (sampled && (chunk < pair_chunks ? chunk : chunk - pair_chunks) % stride != 0) return;
     if (chunk < pair_chunks) {
       const long begin = chunk * kPairsPerChunk;
       const long end = std::min<long>(begin + kPairsPerChunk, static_cast<long>(pairs_.size()));
@@ -397,23 +400,78 @@ NormalEquations PairwiseNormalEquations::AccumulateFused(double const* const* bi
     }
   });
   *zenith_undecidable = std::accumulate(undecidable.begin(), undecidable.end(), 0);
-  return Reduce(sums, slots, true);
+  if (!sampled) return Reduce(sums, slots, true);
+  // The pairs' and the groups' sums each scaled to their whole: items in
+  // all / sampled.
+  NormalEquations ne;
+  const int n = kNumBiases * slots;
+  ne.jtj = Eigen::MatrixXd::Zero(n, n);
+  ne.jtr = Eigen::VectorXd::Zero(n);
+  ne.squared_norm = 0.0;
+  for (const bool pair : {true, false}) {
+    const int first = pair ? 0 : pair_chunks, chunks = pair ? pair_chunks : group_chunks;
+    const long items = pair ? static_cast<long>(pairs_.size()) : static_cast<long>(groups_.size());
+    const long per_chunk = pair ? kPairsPerChunk : kGroupsPerChunk;
+    long taken = 0;
+    for (int c = 0; c < chunks; c += stride) taken += std::min<long>(per_chunk, items - c * per_chunk);
+    if (taken == 0) continue;
+    const NormalEquations part =
+        Reduce(std::vector<NormalEquationSums>(sums.begin() + first, sums.begin() + first + chunks), slots, true);
+    const double scale = static_cast<double>(items) / static_cast<double>(taken);
+    ne.jtj += scale * part.jtj;
+    ne.jtr += scale * part.jtr;
+    ne.squared_norm += scale * part.squared_norm;
+  }
+  return ne;
 }
 
 void PairwiseNormalEquations::Relinearise(double const* const* slot_biases) {
   CHECK(fused_);
   const int slots = static_cast<int>(slot_radars_.size());
-  int* u = &zenith_undecidable_;
-  linear_ = model_ == ModelKind::kRotation        ? AccumulateFused<RotationAnalytic>(slot_biases, u)
-            : model_ == ModelKind::kAbcmAboutZero ? AccumulateFused<AbcmAboutZeroAnalytic>(slot_biases, u)
-                                                  : AccumulateFused<AbcmAnalytic>(slot_biases, u);
+  const std::lock_guard<std::mutex> lock(kept_mutex_);
   linear_at_.resize(static_cast<size_t>(slots) * kNumBiases);
   for (int s = 0; s < slots; ++s)
     std::copy(slot_biases[s], slot_biases[s] + kNumBiases, linear_at_.begin() + kNumBiases * s);
+  pending_ = true;
+}
+
+void PairwiseNormalEquations::LinearisePending() const {
+  if (!pending_) return;
+  const int slots = static_cast<int>(slot_radars_.size());
+  std::vector<const double*> at(slots);
+  for (int s = 0; s < slots; ++s) at[s] = linear_at_.data() + kNumBiases * s;
+  int* u = &zenith_undecidable_;
+  linear_ = model_ == ModelKind::kRotation        ? AccumulateFused<RotationAnalytic>(at.data(), 1, u)
+            : model_ == ModelKind::kAbcmAboutZero ? AccumulateFused<AbcmAboutZeroAnalytic>(at.data(), 1, u)
+                                                  : AccumulateFused<AbcmAnalytic>(at.data(), 1, u);
+  pending_ = false;
+}
+
+void PairwiseNormalEquations::RelineariseSampled(double const* const* slot_biases, int stride) {
+  CHECK(fused_);
+  CHECK_GE(stride, 1);
+  const int slots = static_cast<int>(slot_radars_.size());
+  const std::lock_guard<std::mutex> lock(kept_mutex_);
+  int* u = &zenith_undecidable_;
+  linear_ = model_ == ModelKind::kRotation        ? AccumulateFused<RotationAnalytic>(slot_biases, stride, u)
+            : model_ == ModelKind::kAbcmAboutZero ? AccumulateFused<AbcmAboutZeroAnalytic>(slot_biases, stride, u)
+                                                  : AccumulateFused<AbcmAnalytic>(slot_biases, stride, u);
+  linear_at_.resize(static_cast<size_t>(slots) * kNumBiases);
+  for (int s = 0; s < slots; ++s)
+    std::copy(slot_biases[s], slot_biases[s] + kNumBiases, linear_at_.begin() + kNumBiases * s);
+  pending_ = false;
+}
+
+int PairwiseNormalEquations::SampleStride(long pairs) const {
+  if (pairs <= 0) return 1;
+  const long stride = (static_cast<long>(pairs_.size()) + static_cast<long>(groups_.size())) / pairs;
+  return stride >= 4 ? static_cast<int>(stride) : 1;
 }
 
 NormalEquations PairwiseNormalEquations::LinearModelAt(double const* const* slot_biases) const {
+  const std::lock_guard<std::mutex> lock(kept_mutex_);
   CHECK(!linear_at_.empty() || slot_radars_.empty()) << "the fused pairwise model was never linearised";
+  LinearisePending();
   const int slots = static_cast<int>(slot_radars_.size());
   Eigen::VectorXd delta(static_cast<Eigen::Index>(slots) * kNumBiases);
   for (int s = 0; s < slots; ++s)
@@ -448,6 +506,7 @@ NormalEquations PairwiseNormalEquations::Accumulate(double const* const* slot_bi
 
 int PairwiseNormalEquations::zenith_undecidable() const {
   const std::lock_guard<std::mutex> lock(kept_mutex_);
+  if (fused_) LinearisePending();
   return zenith_undecidable_;
 }
 

@@ -75,8 +75,20 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
 
   // Fused geometry: the linear model about these biases (one block per
   // slot), from one parallel pass over the pairs and groups; deterministic
-  // regardless of the number of threads.
+  // regardless of the number of threads. The pass is made when the model
+  // is first used (an evaluation, zenith_undecidable()), so that a
+  // linearisation replaced before any use (the start's, by
+  // RelineariseSampled) costs nothing.
   void Relinearise(double const* const* slot_biases);
+  // The same from every stride-th chunk of pairs and of groups only, the
+  // pairs' sums scaled by (all pairs) / (those sampled) and the groups'
+  // likewise: the linear model of a subsample weighing as much as the
+  // whole (a start for the outer iteration, BatchProblem::
+  // SolveFusedPairwise). Made at once.
+  void RelineariseSampled(double const* const* slot_biases, int stride);
+  // The stride that samples about `items` pairs and groups in all, or 1
+  // when that is more than a quarter of them (no sample worth taking).
+  int SampleStride(long items) const;
   bool fused() const { return fused_; }
 
   // The radars of the parameter blocks, in block order.
@@ -145,8 +157,12 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   // the zenith (residuals/zenith_branch.h).
   template <class Model>
   NormalEquations AccumulateModel(double const* const* slot_biases, bool jacobians, int* zenith_undecidable) const;
+  // stride > 1: every stride-th chunk only, scaled as RelineariseSampled.
   template <class Model>
-  NormalEquations AccumulateFused(double const* const* slot_biases, int* zenith_undecidable) const;
+  NormalEquations AccumulateFused(double const* const* slot_biases, int stride, int* zenith_undecidable) const;
+  // The pending linearisation at linear_at_ (Relinearise), if any; under
+  // kept_mutex_.
+  void LinearisePending() const;
   // The measured geometry's zenith branch of a pair (false: neither plot
   // needs one, *xa, *xb untouched; true: the positions on the chosen
   // branches, or *xa NaN when undecidable) and of a group (false when
@@ -172,9 +188,11 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   const ModelKind model_;
   const int threads_;
   const bool fused_;
-  // Fused: the linear model (H_k, g_k, s_k at linear_at_, slot order).
-  NormalEquations linear_;
+  // Fused: the linear model (H_k, g_k, s_k at linear_at_, slot order),
+  // computed by LinearisePending when pending_ (under kept_mutex_).
+  mutable NormalEquations linear_;
   std::vector<double> linear_at_;
+  mutable bool pending_ = false;
   std::vector<int> slot_of_radar_;  // -1: not in any pair
   std::vector<int> slot_radars_;
   std::vector<Pair, BulkAllocator<Pair>> pairs_;
