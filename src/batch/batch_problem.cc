@@ -198,11 +198,8 @@ void BatchProblem::AddMl() {
     if (blocks == 0) return;
     auto* reduced = new MlNormalEquations(data_, options_.model, options_.threads);
     reduced->Reserve(blocks, static_cast<long>(members.size()));
-    for (int k = 0; k < blocks; ++k) {
-      const auto [first, n] = spans[k];
-      reduced->AddGroup(members.data() + first, n, anchors[k]);
-      plots_used_ += n;
-    }
+    reduced->AddGroups(members, spans, anchors);
+    for (const auto& span : spans) plots_used_ += span.second;
     reduced->Finish();
     problem_->AddResidualBlock(reduced, nullptr, BiasBlocks(reduced->slot_radars()));
     ml_normal_ = reduced;
@@ -660,9 +657,14 @@ bool BatchProblem::Usable(const PlotGeometry& g) const {
 BatchProblem::FlatGroups BatchProblem::FlatUsableGroups() {
   FlatGroups flat;
   flat.members.reserve(data_.plots.size());
+  const bool abcm = IsAbcm(options_.model);
   for (const PlotGroup& g : data_.groups) {
     const int first = static_cast<int>(flat.members.size());
-    for (int m : UsableMembers(g)) flat.members.push_back(m);
+    if (abcm) {
+      for (int m : UsableMembers(g)) flat.members.push_back(m);
+    } else {
+      flat.members.insert(flat.members.end(), g.members.begin(), g.members.end());  // all usable
+    }
     const int n = static_cast<int>(flat.members.size()) - first;
     if (n < 2) {
       ++single_radar_groups_;

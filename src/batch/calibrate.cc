@@ -257,7 +257,10 @@ MlCrossCheck CrossCheckMl(const CalibrationData& data, const Sensors& sensors, c
   // starts (to its 1e-8 σ tolerance), and from near it needs fewer
   // re-linearisation passes over the pairs (at 10⁶ plots the prior mean
   // is 3.6·10³ σ away: 9 passes). The biases held fixed are the start's
-  // in both (ML keeps them).
+  // in both (ML keeps them). No start on a sample (BatchOptions::
+  // pairwise_sample_pairs): its own fixed point is several σ from the
+  // whole's, farther than ML's estimate.
+  po.pairwise_sample_pairs = 0;
   const CalibrationResult pw = RunBatch(data, sensors, po, true, ml->biases);
   if (!pw.converged) {
     check.note = "the pairwise solve did not converge (" + pw.termination + ")";

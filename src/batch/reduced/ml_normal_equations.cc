@@ -7,6 +7,7 @@
 #include <Eigen/QR>
 #include <glog/logging.h>
 
+#include "util/huge_pages.h"
 #include "util/parallel_for.h"
 #include "residuals/zenith_branch.h"
 #include "residuals/analytic_models.h"
@@ -160,21 +161,58 @@ void MlNormalEquations::Reserve(long groups, long plots) {
   plots_.reserve(plots);
 }
 
+MlNormalEquations::Plot MlNormalEquations::MakePlot(int plot, const Eigen::Vector3d& anchor_ecef) const {
+  const PlotGeometry& g = data_.plots[plot];
+  Plot p;
+  p.ecef_from_enu = g.ecef_from_enu;
+  p.anchor_from_radar = anchor_ecef - g.radar_ecef;
+  p.measured = g.measured;
+  std::copy(g.sigma, g.sigma + 3, p.sigma);
+  p.attitude = g.attitude;
+  p.abcm.frame = &g.abcm;
+  p.slot = g.radar;
+  return p;
+}
+
 void MlNormalEquations::AddGroup(const int* plots, int n, const Eigen::Vector3d& anchor_ecef) {
-  for (int k = 0; k < n; ++k) {
-    const PlotGeometry& g = data_.plots[plots[k]];
-    Plot p;
-    p.ecef_from_enu = g.ecef_from_enu;
-    p.anchor_from_radar = anchor_ecef - g.radar_ecef;
-    p.measured = g.measured;
-    std::copy(g.sigma, g.sigma + 3, p.sigma);
-    p.attitude = g.attitude;
-    p.abcm.frame = &g.abcm;
-    p.slot = g.radar;
-    plots_.push_back(p);
-  }
+  for (int k = 0; k < n; ++k) plots_.push_back(MakePlot(plots[k], anchor_ecef));
   group_start_.push_back(static_cast<int>(plots_.size()));
   anchors_.push_back(anchor_ecef);
+}
+
+void MlNormalEquations::AddGroups(const std::vector<int>& members, const std::vector<std::pair<int, int>>& spans,
+                                  const std::vector<Eigen::Vector3d>& anchors) {
+  CHECK_EQ(spans.size(), anchors.size());
+  const size_t plots_before = plots_.size();
+  int end = 0;
+  for (const auto& [first, n] : spans) {
+    CHECK_EQ(first, end) << "spans not consecutive";
+    end += n;
+  }
+  CHECK_LE(static_cast<size_t>(end), members.size());
+  // The kernel zeroes fresh pages on first touch (on a VM also the host:
+  // ~1 s a GB): done on every thread, each its own range, before the
+  // resize writes them on this one.
+  const size_t total = plots_before + static_cast<size_t>(end);
+  if (total > plots_.capacity()) plots_.reserve(total);
+  AdviseHugePages(plots_.data(), plots_.capacity() * sizeof(Plot));
+  constexpr long kPrefaultChunk = 1 << 15;
+  ParallelForChunks(ChunkCount(static_cast<long>(end), kPrefaultChunk), threads_, [&](int c) {
+    const size_t from = plots_before + static_cast<size_t>(c) * kPrefaultChunk;
+    const size_t to = std::min(total, from + kPrefaultChunk);
+    PrefaultForWriting(plots_.data() + from, (to - from) * sizeof(Plot));
+  });
+  plots_.resize(total);
+  for (const auto& [first, n] : spans) group_start_.push_back(static_cast<int>(plots_before) + first + n);
+  anchors_.insert(anchors_.end(), anchors.begin(), anchors.end());
+  constexpr long kChunk = 4096;
+  ParallelForChunks(ChunkCount(static_cast<long>(spans.size()), kChunk), threads_, [&](int c) {
+    const size_t stop = std::min(spans.size(), static_cast<size_t>(c + 1) * kChunk);
+    for (size_t k = static_cast<size_t>(c) * kChunk; k < stop; ++k) {
+      const auto [first, n] = spans[k];
+      for (int i = first; i < first + n; ++i) plots_[plots_before + i] = MakePlot(members[i], anchors[k]);
+    }
+  });
 }
 
 void MlNormalEquations::Finish() {

@@ -76,6 +76,11 @@ class MlNormalEquations final : public ceres::CostFunction {
   void AddGroup(const std::vector<int>& plots, const Eigen::Vector3d& anchor_ecef) {
     AddGroup(plots.data(), static_cast<int>(plots.size()), anchor_ecef);
   }
+  // Groups k = 0, 1, ...: plots members[spans[k].first, + spans[k].second),
+  // spans consecutive in members, anchors[k]; the same as AddGroup for
+  // each in order, on the object's threads.
+  void AddGroups(const std::vector<int>& members, const std::vector<std::pair<int, int>>& spans,
+                 const std::vector<Eigen::Vector3d>& anchors);
   // Call once after the last AddGroup.
   void Finish();
 
@@ -147,6 +152,7 @@ class MlNormalEquations final : public ceres::CostFunction {
     AbcmRef abcm;  // in the CalibrationData
     int slot;      // the radar until Finish()
   };
+  Plot MakePlot(int plot, const Eigen::Vector3d& anchor_ecef) const;
   std::vector<int> group_start_;  // into plots_, one past the end last
   std::vector<Plot> plots_;
   std::vector<Eigen::Vector3d> anchors_;
