@@ -30,9 +30,11 @@ failed=()
 for n in "${names[@]}"; do
   fuzzer="$build/${n}_fuzzer"
   dict=tools/fuzz/json.dict
-  # The CSV readers allocate libfccp's 48 MiB line buffer per file, and
-  # ASan poisons and unpoisons its shadow on every allocation: 30 runs/s
-  # instead of 2000. They fuzz with heap poisoning off (stack, globals,
+  # The CSV readers fuzz with heap poisoning off: when they read lines
+  # through libfccp (a 48 MiB line buffer per file) ASan poisoned and
+  # unpoisoned its shadow on every allocation, 30 runs/s instead of 2000.
+  # Their own reader (io/csv_util) now allocates a buffer of the file's size
+  # (at least 64 KiB); not re-measured, so the setting stays (stack, globals,
   # UBSan, leaks and the InputError contract still checked), then every
   # input of the resulting corpus is run again under the full ASan.
   fuzz_env=("${sanitizer_env[@]}")

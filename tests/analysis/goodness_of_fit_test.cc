@@ -97,7 +97,9 @@ TEST(GoodnessOfFit, CleanChen2012FitsInMlAndPairwise) {
     std::printf("%s: mean normalised cost over %d runs %.4f\n", FormulationName(f), runs, mean);
     // ML exactly; pairwise per run only: its whitening is evaluated at the
     // measured geometry, which lowers its cost (0.964 over these runs).
-    if (f == Formulation::kMl) EXPECT_NEAR(mean, 1.0, 3.0 * std::sqrt(2.0 / (600.0 * runs)));
+    if (f == Formulation::kMl) {
+      EXPECT_NEAR(mean, 1.0, 3.0 * std::sqrt(2.0 / (600.0 * runs)));
+    }
   }
 }
 

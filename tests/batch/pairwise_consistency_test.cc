@@ -107,7 +107,9 @@ TEST_P(FisherInformationAtTheTruth, EqualsMl) {
   ASSERT_EQ(truth.size(), data.radar_ids.size());
   bool has_group = false;
   for (const PlotGroup& grp : data.groups) has_group |= grp.members.size() >= 3;
-  if (g.name.rfind("three", 0) == 0) ASSERT_TRUE(has_group) << "no group of three radars";
+  if (g.name.rfind("three", 0) == 0) {
+    ASSERT_TRUE(has_group) << "no group of three radars";
+  }
 
   const BiasInformation ml =
       ComputeBiasInformation(BatchProblem(data, run.sensors, Options(Formulation::kMl, ModelKind::kRotation), truth));
@@ -289,7 +291,9 @@ TEST_P(AgreesWithMl, RicherProblem) {
     // Pitch and roll: known mostly through the prior (a common rotation
     // about the baseline is invisible), where the paper's variant claimed
     // ten times the information.
-    if (b == kPitch || b == kRoll) EXPECT_NEAR(*pw.Std(i), *s, 0.15 * *s) << ml.space.names[i] << " std";
+    if (b == kPitch || b == kRoll) {
+      EXPECT_NEAR(*pw.Std(i), *s, 0.15 * *s) << ml.space.names[i] << " std";
+    }
     // Data-determined: the data alone determine it (azimuth and yaw of a
     // radar only as their difference, below).
     if (!ml.data_only.Determined(i)) continue;

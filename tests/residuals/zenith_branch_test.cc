@@ -211,7 +211,9 @@ TEST(ZenithBranch, UndecidableGroupsExcludedAndCounted) {
       return w.find("groups left out") != std::string::npos && w.find("zenith") != std::string::npos;
     });
     EXPECT_TRUE(warned) << v.name;
-    if (v.geometry == PairwiseGeometry::kMeasured) EXPECT_LT(WorstRelativeError(p, r.biases), 1e-9) << v.name;
+    if (v.geometry == PairwiseGeometry::kMeasured) {
+      EXPECT_LT(WorstRelativeError(p, r.biases), 1e-9) << v.name;
+    }
     // The same log without R1's plots in the band at the solution.
     PlotLog reduced = run.plots;
     reduced.plots.clear();

@@ -38,7 +38,9 @@ TEST(Zenith, Chen2012ThousandRunsAllSimulate) {
       ASSERT_LT(pl.measured.azimuth, 2 * kPi);
       max_el = std::max(max_el, pl.measured.elevation);
     }
-    if (run == 72) ASSERT_NO_THROW(WritePlotLog(dir.Sub("plots.csv"), r.plots));
+    if (run == 72) {
+      ASSERT_NO_THROW(WritePlotLog(dir.Sub("plots.csv"), r.plots));
+    }
   }
   EXPECT_GT(RadToDeg(max_el), 89.0);  // the runs do reach the zenith
 }
