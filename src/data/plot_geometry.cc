@@ -68,6 +68,10 @@ CalibrationData PrepareCalibrationData(const PlotLog& log, const Sensors& sensor
   });
   data.plots.resize(log.plots.size());
   ParallelForChunks(chunks, threads, [&](int c) {
+    // A radar's plots of one scan share its position (all of them, for a
+    // radar on land): the last position's ECEF and T(L, λ) are reused when
+    // the next plot's position has the same bits.
+    const PlotGeometry* last = nullptr;
     for (int i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
       const Plot& p = log.plots[i];
       const int radar = log_to_radar[p.radar];
@@ -82,8 +86,14 @@ CalibrationData PrepareCalibrationData(const PlotLog& log, const Sensors& sensor
       g.sigma[0] = sensor.sigma_range_m;
       g.sigma[1] = sensor.sigma_azimuth_rad;
       g.sigma[2] = sensor.sigma_elevation_rad;
-      g.radar_ecef = EcefFromGeodetic(p.radar_position);
-      g.ecef_from_enu = EcefFromEnuRotation(p.radar_position);
+      if (last != nullptr && SameBits(log.plots[last->plot].radar_position, p.radar_position)) {
+        g.radar_ecef = last->radar_ecef;
+        g.ecef_from_enu = last->ecef_from_enu;
+      } else {
+        g.radar_ecef = EcefFromGeodetic(p.radar_position);
+        g.ecef_from_enu = EcefFromEnuRotation(p.radar_position);
+      }
+      last = &g;
       g.attitude = p.attitude;
       g.abcm = MakeAbcmFrame(p.measured, p.attitude);
     }

@@ -5,6 +5,7 @@
 #ifndef RADREG_GEODESY_GEODESY_H_
 #define RADREG_GEODESY_GEODESY_H_
 
+#include <cstring>
 #include <cmath>
 
 #include <Eigen/Core>
@@ -18,6 +19,12 @@ struct Geodetic {
   double lon_deg = 0.0;
   double height_m = 0.0;
 };
+
+// The same three numbers bit for bit (-0 and 0 differ, NaN equals its own
+// bits): what a cache of functions of a position may key on.
+inline bool SameBits(const Geodetic& a, const Geodetic& b) {
+  return std::memcmp(&a, &b, sizeof(Geodetic)) == 0;
+}
 
 // ECEF (metres) of a geodetic position.
 Eigen::Vector3d EcefFromGeodetic(const Geodetic& g);

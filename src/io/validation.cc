@@ -255,8 +255,12 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
     // Each plot's platform position in ECEF, in the sorted order.
     std::vector<Eigen::Vector3d> ecef(plots.size());
     ParallelForChunks(chunks, threads, [&](int c) {
-      for (int k = c * kChunk; k < std::min(n, (c + 1) * kChunk); ++k)
-        ecef[k] = EcefFromGeodetic(plots[keys[k].index].radar_position);
+      const Geodetic* last = nullptr;  // a scan's plots share the position: reused on the same bits
+      for (int k = c * kChunk; k < std::min(n, (c + 1) * kChunk); ++k) {
+        const Geodetic& at = plots[keys[k].index].radar_position;
+        ecef[k] = last != nullptr && SameBits(*last, at) ? ecef[k - 1] : EcefFromGeodetic(at);
+        last = &at;
+      }
     });
     Findings jumps;
     for (size_t k = 1; k < keys.size(); ++k) {

@@ -4,6 +4,7 @@
 // parallel paths (more than 2^15 plots), in a shuffled plot order.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <random>
 #include <set>
@@ -299,6 +300,32 @@ TEST(LoadingParallel, DuplicatesAreThoseOfEachRadarsConsecutivePlotsOfATarget) {
     } else {
       EXPECT_EQ(what.find("more such pairs"), std::string::npos) << seed << ": " << what;
     }
+  }
+}
+
+// Plots that share a position (a scan, a radar on land) reuse its ECEF
+// and T(L, λ): the same bits as computing them, also where the positions
+// differ only in a zero's sign, and in the validation's platform check.
+TEST(LoadingParallel, SharedPositionsGiveTheSameBits) {
+  PlotLog log = BigLog(14);
+  ASSERT_GT(log.plots.size(), size_t{1} << 16);
+  for (size_t i = 0; i < log.plots.size(); ++i) {
+    Plot& p = log.plots[i];
+    // Each radar at one position for runs of 21 plots of the log, its
+    // longitude's zero signed by runs of 7: neighbours of one radar share
+    // the bits or differ in a sign or in the height.
+    p.radar_position = {40.0 + 0.1 * p.radar, (i / 7) % 2 == 0 ? 0.0 : -0.0, 10.0 + 1e-9 * static_cast<double>(i / 21)};
+  }
+  const CalibrationData data = PrepareCalibrationData(log, ThreeRadars());
+  long shared = 0;
+  for (size_t i = 1; i < log.plots.size(); ++i)
+    shared += std::memcmp(&log.plots[i].radar_position, &log.plots[i - 1].radar_position, sizeof(Geodetic)) == 0;
+  EXPECT_GT(shared, static_cast<long>(log.plots.size() / 10));  // the reuse is exercised
+  for (size_t i = 0; i < log.plots.size(); ++i) {
+    const Eigen::Vector3d x = EcefFromGeodetic(log.plots[i].radar_position);
+    const Eigen::Matrix3d t = EcefFromEnuRotation(log.plots[i].radar_position);
+    ASSERT_EQ(std::memcmp(data.plots[i].radar_ecef.data(), x.data(), sizeof(double) * 3), 0) << i;
+    ASSERT_EQ(std::memcmp(data.plots[i].ecef_from_enu.data(), t.data(), sizeof(double) * 9), 0) << i;
   }
 }
 

@@ -240,10 +240,14 @@ TEST(JsonStrictness, TheShippedFilesStillRead) {
   EXPECT_NO_THROW(ReadSensors(SourcePath("data/chen2012_run0/sensors.json")));
   // The fuzzers' seeds named valid_ are valid.
   for (const auto& e : std::filesystem::directory_iterator(SourcePath("tools/fuzz/corpus/sensors"))) {
-    if (e.path().filename().string().rfind("valid_", 0) == 0) EXPECT_NO_THROW(ReadSensors(e.path().string())) << e.path();
+    if (e.path().filename().string().rfind("valid_", 0) == 0) {
+      EXPECT_NO_THROW(ReadSensors(e.path().string())) << e.path();
+    }
   }
   for (const auto& e : std::filesystem::directory_iterator(SourcePath("tools/fuzz/corpus/problem"))) {
-    if (e.path().filename().string().rfind("valid_", 0) == 0) EXPECT_NO_THROW(ReadProblem(e.path().string())) << e.path();
+    if (e.path().filename().string().rfind("valid_", 0) == 0) {
+      EXPECT_NO_THROW(ReadProblem(e.path().string())) << e.path();
+    }
   }
   EXPECT_NO_THROW(ReadTruth(SourcePath("data/chen2012_run0/truth.json")));
 }

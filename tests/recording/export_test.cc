@@ -114,11 +114,15 @@ TEST_P(ExportRoundTrip, EveryFieldWithinItsQuantisation) {
     // I048/220 exactly for the reference targets' plots.
     const bool reference_target = has_reference && log.target_ids[static_cast<size_t>(p.target)] == "T1";
     EXPECT_EQ(r.has_address, reference_target);
-    if (reference_target) EXPECT_EQ(r.address, 1u);
+    if (reference_target) {
+      EXPECT_EQ(r.address, 1u);
+    }
   }
   for (const auto& [a, na] : track_of) {
     for (const auto& [b, nb] : track_of) {
-      if (a.first == b.first && a.second != b.second) EXPECT_NE(na, nb);
+      if (a.first == b.first && a.second != b.second) {
+        EXPECT_NE(na, nb);
+      }
     }
   }
 
