@@ -132,13 +132,7 @@ CalibrationData PrepareCalibrationData(const PlotLog& log, const Sensors& sensor
         keys[i] = {data.plots[i].target, data.plots[i].time_s, i};
     });
     std::vector<Key> scratch;
-    BucketSortDistinctKeys(
-        &keys, &scratch, static_cast<int>(log.target_ids.size()), threads, [](const Key& k) { return k.target; },
-        [](const Key& a, const Key& b) {
-          if (a.target != b.target) return a.target < b.target;
-          if (a.time_s != b.time_s) return a.time_s < b.time_s;
-          return a.index < b.index;
-        });
+    SortIntoGroupOrder(&keys, &scratch, static_cast<int>(log.target_ids.size()), threads);
     order.resize(keys.size());
     for (size_t k = 0; k < keys.size(); ++k) order[k] = keys[k].index;
   } else {

@@ -15,6 +15,7 @@
 #include "data/sensors.h"
 #include "model/bias.h"
 #include "model/measurement.h"
+#include "util/parallel_for.h"
 
 namespace radreg {
 
@@ -53,6 +54,20 @@ struct CalibrationData {
   std::vector<double> mean_range_m;    // per radar, r̄ of SPEC §2
   std::vector<std::string> sensors_without_plots;  // reported, not estimated
 };
+
+// Sorts keys with the fields target, time_s and index (a plot's) into the
+// order the groups are formed in: by target, time and index (util/
+// parallel_for.h BucketSortDistinctKeys; `scratch` as there).
+template <typename Key>
+void SortIntoGroupOrder(std::vector<Key>* keys, std::vector<Key>* scratch, int targets, int threads) {
+  BucketSortDistinctKeys(
+      keys, scratch, targets, threads, [](const Key& k) { return k.target; },
+      [](const Key& a, const Key& b) {
+        if (a.target != b.target) return a.target < b.target;
+        if (a.time_s != b.time_s) return a.time_s < b.time_s;
+        return a.index < b.index;
+      });
+}
 
 // Validates the log against the sensors file and precomputes the per-plot
 // constants. InputError for a radar of the log that the sensors file lacks

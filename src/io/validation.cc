@@ -174,13 +174,7 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
   // data/plot_geometry: by target, time and index (the stable order by
   // target and time).
   fill_keys(true);
-  BucketSortDistinctKeys(
-      &keys, &scratch, static_cast<int>(log.target_ids.size()), threads, [](const Key& k) { return k.target; },
-      [](const Key& a, const Key& b) {
-        if (a.target != b.target) return a.target < b.target;
-        if (a.time_s != b.time_s) return a.time_s < b.time_s;
-        return a.index < b.index;
-      });
+  SortIntoGroupOrder(&keys, &scratch, static_cast<int>(log.target_ids.size()), threads);
   report.group_order.resize(keys.size());
   ParallelForChunks(chunks, threads, [&](int c) {
     for (int k = c * kChunk; k < std::min(n, (c + 1) * kChunk); ++k) report.group_order[k] = keys[k].index;
