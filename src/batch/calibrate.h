@@ -66,9 +66,12 @@ struct DownWeighted {
 // grows as √N: on chen2012's ships at 10⁵ plots, measured over 20 runs
 // (BM_AgainstTruth), the range gains' mean errors are +1.0σ and +1.3σ
 // where the pairwise formulation, whose conversion bias is removed, has
-// -0.05σ and +0.14σ (±0.22σ sampling). The pairwise solution is the
-// cross-check: a difference beyond kMlCrossCheckSigmas of ML's std is
-// warned about (on chen2012's 400 plots the two agree to ~0.01σ).
+// -0.05σ and +0.14σ (±0.22σ sampling). BatchOptions::ml_bias_correction
+// (the default) removes that bias to first order (docs/ml_bias.md: -0.19σ
+// and -0.10σ); the pairwise solution, which never had it, is the check of
+// the estimate that is reported, corrected or plain: a difference beyond
+// kMlCrossCheckSigmas of ML's std is warned about (on chen2012's 400 plots
+// the two agree to ~0.01σ; at 10⁶ plots, corrected, to 0.21σ).
 inline constexpr double kMlCrossCheckSigmas = 0.5;
 
 struct MlCrossCheck {
