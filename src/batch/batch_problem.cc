@@ -504,8 +504,10 @@ ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Opt
   // outer iterations together.
   int lm_iterations = 0;
   // The outer iterations on the linear model that relinearise() makes,
-  // until a step below `tolerance`; false when a solve was not usable.
-  const auto iterate = [&](double tolerance, int* outer_count, const std::function<void()>& relinearise) {
+  // until a step below the tolerance (the sample's or the whole's); false
+  // when a solve was not usable.
+  const auto iterate = [&](bool sample, int* outer_count, const std::function<void()>& relinearise) {
+    const double tolerance = sample ? kPairwiseSampleTolerance : kPairwiseFixedPointTolerance;
     double relaxation = 1.0;
     AndersonAcceleration acceleration(kPairwiseAccelerationMemory);
     bool accelerated = false;  // the current iterate was extrapolated
@@ -560,7 +562,7 @@ ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Opt
         relaxation = std::max(relaxation / 2, 1.0 / 64);
       }
       converged = step < tolerance;
-      VLOG(1) << "pairwise fixed point" << (tolerance == kPairwiseFixedPointTolerance ? "" : " (sample)")
+      VLOG(1) << "pairwise fixed point" << (sample ? " (sample)" : "")
               << ", outer iteration " << *outer_count << ": step " << step << " sigma"
               << (accelerated ? " (from an accelerated iterate)" : "");
       if (grew || relaxation < 1.0) acceleration.Reset();
@@ -586,7 +588,7 @@ ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Opt
       // information and the cost there only by that step's first-order
       // effect (~1e-8 of a σ's worth), the estimate not at all. The
       // per-block paths re-linearise, for their robust weights.
-      if (converged && pairwise_normal_ != nullptr && tolerance == kPairwiseFixedPointTolerance) break;
+      if (converged && pairwise_normal_ != nullptr && !sample) break;
       relinearise();
       if (converged) break;
     }
@@ -602,7 +604,7 @@ ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Opt
     };
     sample();  // in place of the start's linearisation
     // Its last step re-linearises the whole (pending: made when used).
-    usable = iterate(kPairwiseSampleTolerance, &pairwise_sample_iterations_, [&] {
+    usable = iterate(true, &pairwise_sample_iterations_, [&] {
       if (converged) {
         Relinearise();
       } else {
@@ -612,7 +614,7 @@ ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Opt
     if (usable && !converged) Relinearise();  // out of iterations: the whole from here
     last_step = 0.0;
   }
-  if (usable) iterate(kPairwiseFixedPointTolerance, &pairwise_outer_iterations_, [&] { Relinearise(); });
+  if (usable) iterate(false, &pairwise_outer_iterations_, [&] { Relinearise(); });
   solved_ = true;
   if (attitude_cache_) attitude_cache_->Update();
   if (total.IsSolutionUsable()) {

@@ -425,40 +425,42 @@ NormalEquations PairwiseNormalEquations::AccumulateFused(double const* const* bi
   return ne;
 }
 
-void PairwiseNormalEquations::Relinearise(double const* const* slot_biases) {
-  CHECK(fused_);
+void PairwiseNormalEquations::SetLinearisationPoint(double const* const* slot_biases) {
   const int slots = static_cast<int>(slot_radars_.size());
-  const std::lock_guard<std::mutex> lock(kept_mutex_);
   linear_at_.resize(static_cast<size_t>(slots) * kNumBiases);
   for (int s = 0; s < slots; ++s)
     std::copy(slot_biases[s], slot_biases[s] + kNumBiases, linear_at_.begin() + kNumBiases * s);
+}
+
+NormalEquations PairwiseNormalEquations::FusedAtLinearisationPoint(int stride) const {
+  const int slots = static_cast<int>(slot_radars_.size());
+  std::vector<const double*> at(slots);
+  for (int s = 0; s < slots; ++s) at[s] = linear_at_.data() + kNumBiases * s;
+  int* u = &zenith_undecidable_;
+  return model_ == ModelKind::kRotation        ? AccumulateFused<RotationAnalytic>(at.data(), stride, u)
+         : model_ == ModelKind::kAbcmAboutZero ? AccumulateFused<AbcmAboutZeroAnalytic>(at.data(), stride, u)
+                                               : AccumulateFused<AbcmAnalytic>(at.data(), stride, u);
+}
+
+void PairwiseNormalEquations::Relinearise(double const* const* slot_biases) {
+  CHECK(fused_);
+  const std::lock_guard<std::mutex> lock(kept_mutex_);
+  SetLinearisationPoint(slot_biases);
   pending_ = true;
 }
 
 void PairwiseNormalEquations::LinearisePending() const {
   if (!pending_) return;
-  const int slots = static_cast<int>(slot_radars_.size());
-  std::vector<const double*> at(slots);
-  for (int s = 0; s < slots; ++s) at[s] = linear_at_.data() + kNumBiases * s;
-  int* u = &zenith_undecidable_;
-  linear_ = model_ == ModelKind::kRotation        ? AccumulateFused<RotationAnalytic>(at.data(), 1, u)
-            : model_ == ModelKind::kAbcmAboutZero ? AccumulateFused<AbcmAboutZeroAnalytic>(at.data(), 1, u)
-                                                  : AccumulateFused<AbcmAnalytic>(at.data(), 1, u);
+  linear_ = FusedAtLinearisationPoint(1);
   pending_ = false;
 }
 
 void PairwiseNormalEquations::RelineariseSampled(double const* const* slot_biases, int stride) {
   CHECK(fused_);
   CHECK_GE(stride, 1);
-  const int slots = static_cast<int>(slot_radars_.size());
   const std::lock_guard<std::mutex> lock(kept_mutex_);
-  int* u = &zenith_undecidable_;
-  linear_ = model_ == ModelKind::kRotation        ? AccumulateFused<RotationAnalytic>(slot_biases, stride, u)
-            : model_ == ModelKind::kAbcmAboutZero ? AccumulateFused<AbcmAboutZeroAnalytic>(slot_biases, stride, u)
-                                                  : AccumulateFused<AbcmAnalytic>(slot_biases, stride, u);
-  linear_at_.resize(static_cast<size_t>(slots) * kNumBiases);
-  for (int s = 0; s < slots; ++s)
-    std::copy(slot_biases[s], slot_biases[s] + kNumBiases, linear_at_.begin() + kNumBiases * s);
+  SetLinearisationPoint(slot_biases);
+  linear_ = FusedAtLinearisationPoint(stride);
   pending_ = false;
 }
 

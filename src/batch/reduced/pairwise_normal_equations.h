@@ -160,6 +160,10 @@ class PairwiseNormalEquations final : public ceres::CostFunction {
   // stride > 1: every stride-th chunk only, scaled as RelineariseSampled.
   template <class Model>
   NormalEquations AccumulateFused(double const* const* slot_biases, int stride, int* zenith_undecidable) const;
+  // linear_at_ <- the slots' biases.
+  void SetLinearisationPoint(double const* const* slot_biases);
+  // AccumulateFused of the model at linear_at_.
+  NormalEquations FusedAtLinearisationPoint(int stride) const;
   // The pending linearisation at linear_at_ (Relinearise), if any; under
   // kept_mutex_.
   void LinearisePending() const;
