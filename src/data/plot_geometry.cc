@@ -8,7 +8,6 @@
 
 #include "util/parallel_for.h"
 #include "geodesy/geodesy.h"
-#include "util/huge_pages.h"
 #include "util/input_error.h"
 
 namespace radreg {
@@ -60,13 +59,7 @@ CalibrationData PrepareCalibrationData(const PlotLog& log, const Sensors& sensor
   const int n = static_cast<int>(log.plots.size());
   constexpr int kChunk = 1 << 15;
   const int chunks = ChunkCount(n, kChunk);
-  data.plots.reserve(log.plots.size());
-  AdviseHugePages(data.plots.data(), data.plots.capacity() * sizeof(PlotGeometry));
-  ParallelForChunks(chunks, threads, [&](int c) {
-    const int begin = c * kChunk, end = std::min(n, (c + 1) * kChunk);
-    PrefaultForWriting(data.plots.data() + begin, static_cast<size_t>(end - begin) * sizeof(PlotGeometry));
-  });
-  data.plots.resize(log.plots.size());
+  ResizeForWriting(&data.plots, log.plots.size(), threads);
   ParallelForChunks(chunks, threads, [&](int c) {
     // A radar's plots of one scan share its position (all of them, for a
     // radar on land): the last position's ECEF and T(L, λ) are reused when

@@ -162,7 +162,8 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
     double time_s;
     int index;
   };
-  std::vector<Key> keys(plots.size()), scratch;
+  std::vector<Key> keys, scratch;
+  ResizeForWriting(&keys, plots.size(), threads);
   const auto fill_keys = [&](bool with_target) {
     ParallelForChunks(chunks, threads, [&](int c) {
       for (int i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i)
@@ -175,7 +176,7 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
   // target and time).
   fill_keys(true);
   SortIntoGroupOrder(&keys, &scratch, static_cast<int>(log.target_ids.size()), threads);
-  report.group_order.resize(keys.size());
+  ResizeForWriting(&report.group_order, keys.size(), threads);
   ParallelForChunks(chunks, threads, [&](int c) {
     for (int k = c * kChunk; k < std::min(n, (c + 1) * kChunk); ++k) report.group_order[k] = keys[k].index;
   });
@@ -247,7 +248,8 @@ ValidationReport ValidatePlotLog(const PlotLog& log, const Sensors& sensors, con
           return a.index < b.index;
         });
     // Each plot's platform position in ECEF, in the sorted order.
-    std::vector<Eigen::Vector3d> ecef(plots.size());
+    std::vector<Eigen::Vector3d> ecef;
+    ResizeForWriting(&ecef, plots.size(), threads);
     ParallelForChunks(chunks, threads, [&](int c) {
       const Geodetic* last = nullptr;  // a scan's plots share the position: reused on the same bits
       for (int k = c * kChunk; k < std::min(n, (c + 1) * kChunk); ++k) {

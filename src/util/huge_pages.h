@@ -1,7 +1,8 @@
 // Asks for transparent huge pages on a large allocation that is about to
 // be written: tens of thousands of page faults fewer (a hint; ignored
 // where unsupported). Used by the plot log readers (io/plot_log.cc,
-// io/plot_columns.cc) on their Plot arrays and data/plot_geometry.cc.
+// io/plot_columns.cc) on their Plot arrays and by ResizeForWriting
+// (util/parallel_for.h).
 #ifndef RADREG_UTIL_HUGE_PAGES_H_
 #define RADREG_UTIL_HUGE_PAGES_H_
 

@@ -20,6 +20,8 @@
 #include <utility>
 #include <vector>
 
+#include "util/huge_pages.h"
+
 namespace radreg {
 
 // The most threads a --threads flag accepts (a thread pool of 2^31 threads
@@ -55,6 +57,28 @@ inline int LoadingThreads() {
   return static_cast<int>(std::clamp<unsigned>(std::thread::hardware_concurrency(), 1, 8));
 }
 
+// Resizes *v to n elements, its fresh pages faulted first on up to
+// `threads` threads, each its own range, then value-initialised by the
+// resize on this one. The kernel zeroes a page on first touch (on this
+// kind of VM ~1 s a GB of system time, BENCHMARKS.md): on one thread that
+// was most of a 2·10⁶-plot log's validation. Large vectors also get huge
+// pages (AdviseHugePages).
+template <typename T, typename Allocator>
+void ResizeForWriting(std::vector<T, Allocator>* v, size_t n, int threads) {
+  const size_t old = v->size();
+  if (n > v->capacity()) v->reserve(n);
+  AdviseHugePages(v->data(), v->capacity() * sizeof(T));
+  if (n > old) {
+    const size_t per_chunk = std::max<size_t>(1, (size_t{1} << 22) / sizeof(T));  // 4 MB
+    ParallelForChunks(ChunkCount(static_cast<long>(n - old), static_cast<long>(per_chunk)), threads, [&](int c) {
+      const size_t from = old + static_cast<size_t>(c) * per_chunk;
+      const size_t to = std::min(n, from + per_chunk);
+      PrefaultForWriting(v->data() + from, (to - from) * sizeof(T));
+    });
+  }
+  v->resize(n);
+}
+
 // Sorts `keys` by `less` on up to two threads: the two halves are sorted
 // on their own threads, then merged from the front on one thread and from
 // the back on the other. `less` must be a strict total order on the keys
@@ -77,7 +101,7 @@ void SortDistinctKeys(std::vector<T>* keys, std::vector<T>* scratch, int threads
     second.join();
   }
   std::vector<T>& out = *scratch;
-  out.resize(n);
+  ResizeForWriting(&out, n, threads);
   const T* const a = data;
   const T* const b = data + half;
   const size_t na = half, nb = n - half;
@@ -125,7 +149,7 @@ void BucketSortDistinctKeys(std::vector<T>* keys, std::vector<T>* scratch, int b
   std::vector<size_t> start(static_cast<size_t>(buckets) + 1, 0);
   for (const T& k : *keys) ++start[static_cast<size_t>(bucket(k)) + 1];
   for (int b = 0; b < buckets; ++b) start[b + 1] += start[b];
-  scratch->resize(n);
+  ResizeForWriting(scratch, n, threads);
   std::vector<size_t> next(start.begin(), start.end() - 1);
   for (const T& k : *keys) (*scratch)[next[static_cast<size_t>(bucket(k))]++] = k;
   keys->swap(*scratch);

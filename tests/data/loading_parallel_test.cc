@@ -37,6 +37,34 @@ bool Less(const Key& x, const Key& y) {
   return x.index < y.index;
 }
 
+// ResizeForWriting is resize(): the old elements kept, the new ones
+// value-initialised, on every thread count, growing across its 4 MB
+// pre-faulting chunks and shrinking.
+TEST(ResizeForWriting, IsResize) {
+  for (int threads : {1, 2, 3, 8}) {
+    std::vector<double> v(1000);
+    std::iota(v.begin(), v.end(), 1.0);
+    const size_t big = (size_t{1} << 20) + 12345;  // 8.1 MB of doubles: three chunks
+    ResizeForWriting(&v, big, threads);
+    ASSERT_EQ(v.size(), big);
+    for (size_t i = 0; i < 1000; ++i) ASSERT_EQ(v[i], static_cast<double>(i + 1)) << i;
+    for (size_t i = 1000; i < big; ++i) ASSERT_EQ(v[i], 0.0) << i;
+    struct Key {
+      int a;
+      double b;
+    };
+    std::vector<Key> keys(3, Key{7, 2.5});
+    ResizeForWriting(&keys, 5, threads);
+    ASSERT_EQ(keys.size(), 5u);
+    EXPECT_EQ(keys[2].a, 7);
+    EXPECT_EQ(keys[4].a, 0);
+    EXPECT_EQ(keys[4].b, 0.0);
+    ResizeForWriting(&v, 10, threads);
+    ASSERT_EQ(v.size(), 10u);
+    EXPECT_EQ(v[9], 10.0);
+  }
+}
+
 TEST(SortDistinctKeys, IsStdSortOnEveryThreadCountAndSize) {
   std::mt19937_64 rng(7);
   for (const size_t n : {size_t{0}, size_t{1}, size_t{5}, size_t{1} << 15, (size_t{1} << 15) + 1, size_t{100001}}) {

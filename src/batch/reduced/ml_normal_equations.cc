@@ -2,12 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <type_traits>
 
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
 #include <glog/logging.h>
 
-#include "util/huge_pages.h"
 #include "util/parallel_for.h"
 #include "residuals/zenith_branch.h"
 #include "residuals/analytic_models.h"
@@ -190,19 +191,8 @@ void MlNormalEquations::AddGroups(const std::vector<int>& members, const std::ve
     end += n;
   }
   CHECK_LE(static_cast<size_t>(end), members.size());
-  // The kernel zeroes fresh pages on first touch (on a VM also the host:
-  // ~1 s a GB): done on every thread, each its own range, before the
-  // resize writes them on this one.
   const size_t total = plots_before + static_cast<size_t>(end);
-  if (total > plots_.capacity()) plots_.reserve(total);
-  AdviseHugePages(plots_.data(), plots_.capacity() * sizeof(Plot));
-  constexpr long kPrefaultChunk = 1 << 15;
-  ParallelForChunks(ChunkCount(static_cast<long>(end), kPrefaultChunk), threads_, [&](int c) {
-    const size_t from = plots_before + static_cast<size_t>(c) * kPrefaultChunk;
-    const size_t to = std::min(total, from + kPrefaultChunk);
-    PrefaultForWriting(plots_.data() + from, (to - from) * sizeof(Plot));
-  });
-  plots_.resize(total);
+  ResizeForWriting(&plots_, total, threads_);
   for (const auto& [first, n] : spans) group_start_.push_back(static_cast<int>(plots_before) + first + n);
   anchors_.insert(anchors_.end(), anchors.begin(), anchors.end());
   constexpr long kChunk = 4096;
