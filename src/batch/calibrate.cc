@@ -9,6 +9,7 @@
 
 #include "batch/information.h"
 #include "batch/reduced/ml_normal_equations.h"
+#include "util/parallel_for.h"
 #include "util/solve_log.h"
 #include "batch/model_error.h"
 #include "batch/trajectory_problem.h"
@@ -35,51 +36,103 @@ std::vector<BiasVector> PriorMeans(const CalibrationData& data, const Sensors& s
 
 namespace {
 
-std::vector<RadarCoverage> Coverage(const CalibrationData& data) {
-  const size_t n = data.radar_ids.size();
-  std::vector<RadarCoverage> c(n);
-  std::vector<std::vector<double>> az(n);
-  {
-    std::vector<size_t> count(n, 0);
-    for (const PlotGeometry& g : data.plots) ++count[g.radar];
-    for (size_t r = 0; r < n; ++r) az[r].reserve(count[r]);
-  }
-  for (auto& v : c) {
-    v.elevation_min_deg = v.range_min_m = 1e300;
-    v.elevation_max_deg = v.range_max_m = -1e300;
-  }
-  for (const PlotGeometry& g : data.plots) {
-    RadarCoverage& v = c[g.radar];
-    ++v.plots;
-    az[g.radar].push_back(RadToDeg(WrapTwoPi(g.measured.azimuth)));
-    v.elevation_min_deg = std::min(v.elevation_min_deg, RadToDeg(g.measured.elevation));
-    v.elevation_max_deg = std::max(v.elevation_max_deg, RadToDeg(g.measured.elevation));
-    v.range_min_m = std::min(v.range_min_m, g.measured.range);
-    v.range_max_m = std::max(v.range_max_m, g.measured.range);
-  }
-  for (size_t r = 0; r < n; ++r) {
-    c[r].range_mean_m = data.mean_range_m[r];
-    if (az[r].empty()) continue;
-    c[r].azimuth_span_deg = 360.0 - LargestCircularGapDeg(az[r]);
-  }
-  return c;
-}
+// What the report and the observability words say of each radar's plots:
+// coverage (RadarCoverage) and context (RadarContext). One pass over the
+// plots on the loading threads, in chunks reduced in chunk order (the
+// result does not depend on the number of threads); at 2·10⁶ plots the
+// three serial passes it replaces streamed the 392-byte PlotGeometry
+// three times (0.17 s).
+struct PlotSummary {
+  std::vector<RadarCoverage> coverage;
+  std::vector<RadarContext> contexts;
+};
 
-std::vector<RadarContext> Contexts(const CalibrationData& data, const std::vector<RadarCoverage>& cov) {
-  std::vector<RadarContext> ctx(data.radar_ids.size());
-  std::vector<int> count(data.radar_ids.size(), 0);
-  for (const PlotGeometry& g : data.plots) {
-    ctx[g.radar].mean_ecef += g.radar_ecef;
-    if (count[g.radar]++ == 0) ctx[g.radar].ecef_from_enu = g.ecef_from_enu;
+PlotSummary SummarisePlots(const CalibrationData& data) {
+  const size_t radars = data.radar_ids.size();
+  const long n = static_cast<long>(data.plots.size());
+  constexpr long kChunk = 1 << 16;
+  const int chunks = ChunkCount(n, kChunk);
+  const int threads = LoadingThreads();
+  struct Part {
+    long plots = 0;
+    long first = -1;  // the radar's first plot in the chunk
+    double elevation_min = 1e300, elevation_max = -1e300, range_min = 1e300, range_max = -1e300;
+    Eigen::Vector3d ecef_sum = Eigen::Vector3d::Zero();
+  };
+  // parts[c * radars + r]; then each radar's azimuths (degrees in [0, 360))
+  // at its chunks' offsets.
+  std::vector<Part> parts(static_cast<size_t>(chunks) * radars);
+  ParallelForChunks(chunks, threads, [&](int c) {
+    Part* part = parts.data() + static_cast<size_t>(c) * radars;
+    for (long i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) ++part[data.plots[i].radar].plots;
+  });
+  std::vector<std::vector<double>> az(radars);
+  std::vector<long> offset(parts.size(), 0);
+  for (size_t r = 0; r < radars; ++r) {
+    long total = 0;
+    for (int c = 0; c < chunks; ++c) {
+      offset[static_cast<size_t>(c) * radars + r] = total;
+      total += parts[static_cast<size_t>(c) * radars + r].plots;
+    }
+    az[r].resize(total);
   }
-  for (size_t r = 0; r < ctx.size(); ++r) {
-    if (count[r]) ctx[r].mean_ecef /= count[r];
-    ctx[r].min_range_m = cov[r].range_min_m;
-    ctx[r].max_range_m = cov[r].range_max_m;
-    ctx[r].mean_range_m = cov[r].range_mean_m;
-    ctx[r].azimuth_span_deg = cov[r].azimuth_span_deg;
+  ParallelForChunks(chunks, threads, [&](int c) {
+    Part* part = parts.data() + static_cast<size_t>(c) * radars;
+    std::vector<long> next(offset.begin() + static_cast<long>(c) * radars,
+                           offset.begin() + static_cast<long>(c + 1) * radars);
+    for (long i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+      const PlotGeometry& g = data.plots[i];
+      Part& v = part[g.radar];
+      if (v.first < 0) v.first = i;
+      az[g.radar][next[g.radar]++] = RadToDeg(WrapTwoPi(g.measured.azimuth));
+      v.elevation_min = std::min(v.elevation_min, g.measured.elevation);
+      v.elevation_max = std::max(v.elevation_max, g.measured.elevation);
+      v.range_min = std::min(v.range_min, g.measured.range);
+      v.range_max = std::max(v.range_max, g.measured.range);
+      v.ecef_sum += g.radar_ecef;
+    }
+  });
+  PlotSummary out;
+  out.coverage.resize(radars);
+  out.contexts.resize(radars);
+  for (size_t r = 0; r < radars; ++r) {
+    RadarCoverage& v = out.coverage[r];
+    RadarContext& ctx = out.contexts[r];
+    double elevation_min = 1e300, elevation_max = -1e300;
+    v.range_min_m = 1e300;
+    v.range_max_m = -1e300;
+    long first = -1;
+    for (int c = 0; c < chunks; ++c) {
+      const Part& p = parts[static_cast<size_t>(c) * radars + r];
+      if (p.plots == 0) continue;
+      if (first < 0) first = p.first;
+      v.plots += static_cast<int>(p.plots);
+      elevation_min = std::min(elevation_min, p.elevation_min);
+      elevation_max = std::max(elevation_max, p.elevation_max);
+      v.range_min_m = std::min(v.range_min_m, p.range_min);
+      v.range_max_m = std::max(v.range_max_m, p.range_max);
+      ctx.mean_ecef += p.ecef_sum;
+    }
+    v.elevation_min_deg = v.plots ? RadToDeg(elevation_min) : 1e300;
+    v.elevation_max_deg = v.plots ? RadToDeg(elevation_max) : -1e300;
+    v.range_mean_m = data.mean_range_m[r];
+    if (v.plots) {
+      ctx.mean_ecef /= v.plots;
+      ctx.ecef_from_enu = data.plots[first].ecef_from_enu;
+    }
   }
-  return ctx;
+  ParallelForChunks(static_cast<int>(radars), threads, [&](int r) {
+    if (!az[r].empty()) out.coverage[r].azimuth_span_deg = 360.0 - LargestCircularGapDeg(az[r]);
+  });
+  for (size_t r = 0; r < radars; ++r) {
+    RadarContext& ctx = out.contexts[r];
+    const RadarCoverage& v = out.coverage[r];
+    ctx.min_range_m = v.range_min_m;
+    ctx.max_range_m = v.range_max_m;
+    ctx.mean_range_m = v.range_mean_m;
+    ctx.azimuth_span_deg = v.azimuth_span_deg;
+  }
+  return out;
 }
 
 void FinishResult(const CalibrationData& data, const BiasInformation& info, CalibrationResult* result);
@@ -450,13 +503,14 @@ void FinishResult(const CalibrationData& data, const BiasInformation& info, Cali
   const Eigen::MatrixXd h_prior = res.space.Restrict(info.prior);
   res.posterior = PosteriorCovariance(h_data + h_prior);
   res.data_only = PosteriorCovariance(h_data);
-  res.coverage = Coverage(data);
+  PlotSummary summary = SummarisePlots(data);
+  res.coverage = summary.coverage;
   if (res.space.size() == 0) {
     res.warnings.push_back(
         "nothing to estimate: every bias (and clock offset) is fixed; the report gives the fit at the fixed "
         "values");
   }
-  res.observability = AnalyzeObservability(h_data, res.space, Contexts(data, res.coverage));
+  res.observability = AnalyzeObservability(h_data, res.space, summary.contexts);
 
   // The goodness of fit: prior residuals are the free parameters with a
   // prior std; the parameters those the posterior determines.
