@@ -37,8 +37,11 @@ struct PairRows {
     const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jm(
         j.data(), m, 2 * kNumBiases);
     const Eigen::Map<const Eigen::VectorXd> em(e.data(), m);
-    Eigen::Matrix<double, 2 * kNumBiases, 2 * kNumBiases> h;
-    h.noalias() = jm.transpose() * jm;
+    // H = JᵀJ: its lower triangle by Eigen's symmetric rank update (half a
+    // general product's work), mirrored.
+    Eigen::Matrix<double, 2 * kNumBiases, 2 * kNumBiases> h = Eigen::Matrix<double, 2 * kNumBiases, 2 * kNumBiases>::Zero();
+    h.selfadjointView<Eigen::Lower>().rankUpdate(jm.transpose());
+    h.triangularView<Eigen::StrictlyUpper>() = h.transpose();
     Eigen::Matrix<double, 2 * kNumBiases, 1> g;
     g.noalias() = jm.transpose() * em;
     out->H(slot_a, slot_a) += h.topLeftCorner<kNumBiases, kNumBiases>();
