@@ -138,6 +138,63 @@ TEST(ThreadSafety, MlNormalEquationsConcurrentEvaluations) {
   }
 }
 
+// MlNormalEquations keeps its last result too: an evaluation at the very
+// same biases (the Jacobian after an accepted step's cost, the polish's
+// first, the information step's) returns it. Whatever came before at those
+// biases (with or without Jacobians), each evaluation is bit for bit the
+// one made after an evaluation elsewhere.
+TEST(ThreadSafety, MlNormalEquationsRepeatedPointAsFresh) {
+  const Problem p = Load("chen2012.json", 40);
+  const SimulatedRun run = Simulate(p, 2, SimulationOptions{});
+  const CalibrationData data = PrepareCalibrationData(run.plots, run.sensors);
+  BatchProblem bp(data, run.sensors, BatchOptions{}, PriorMeans(data, run.sensors));
+  int blocks = 0;
+  std::vector<double*> parameters;
+  const ceres::CostFunction* f = AggregatedCost(bp.problem(), &blocks, &parameters);
+  ASSERT_NE(dynamic_cast<const MlNormalEquations*>(f), nullptr);
+  const auto points = Points(*f, parameters, 3);
+  const auto& at = points[0];
+  const auto& elsewhere = points[1];
+  auto cost_only = [&](const std::vector<std::vector<double>>& point) {
+    std::vector<const double*> params;
+    for (const auto& v : point) params.push_back(v.data());
+    std::vector<double> r(f->num_residuals());
+    EXPECT_TRUE(f->Evaluate(params.data(), r.data(), nullptr));
+    return r;
+  };
+  EvaluateAt(*f, elsewhere);
+  const Evaluation fresh = EvaluateAt(*f, at);
+  ASSERT_TRUE(fresh.ok);
+  EvaluateAt(*f, elsewhere);
+  const std::vector<double> fresh_cost = cost_only(at);
+  // J then J; cost then J; J then cost; cost then cost.
+  const Evaluation again = EvaluateAt(*f, at);
+  EXPECT_EQ(again.residuals, fresh.residuals);
+  EXPECT_EQ(again.jacobians, fresh.jacobians);
+  EvaluateAt(*f, elsewhere);
+  cost_only(at);
+  const Evaluation after_cost = EvaluateAt(*f, at);
+  EXPECT_EQ(after_cost.residuals, fresh.residuals);
+  EXPECT_EQ(after_cost.jacobians, fresh.jacobians);
+  EXPECT_EQ(cost_only(at), fresh_cost);
+  EXPECT_EQ(cost_only(at), fresh_cost);
+  // A zero of the other sign is other biases (the result is these bits' own).
+  auto signed_zero = at;
+  signed_zero[0][kAzimuth] = 0.0;
+  EvaluateAt(*f, elsewhere);
+  const Evaluation plus = EvaluateAt(*f, signed_zero);
+  signed_zero[0][kAzimuth] = -0.0;
+  EvaluateAt(*f, elsewhere);
+  const Evaluation minus_fresh = EvaluateAt(*f, signed_zero);
+  signed_zero[0][kAzimuth] = 0.0;
+  EvaluateAt(*f, signed_zero);
+  signed_zero[0][kAzimuth] = -0.0;
+  const Evaluation minus_after_plus = EvaluateAt(*f, signed_zero);
+  EXPECT_EQ(minus_after_plus.residuals, minus_fresh.residuals);
+  EXPECT_EQ(minus_after_plus.jacobians, minus_fresh.jacobians);
+  ASSERT_TRUE(plus.ok);
+}
+
 TEST(ThreadSafety, TrajectoryNormalEquationsConcurrentEvaluations) {
   const Problem p = Load("chen2012_async.json", 30);
   const SimulatedRun run = Simulate(p, 1, SimulationOptions{});

@@ -237,8 +237,15 @@ NormalEquations MlNormalEquations::AccumulateModel(double const* const* bias, bo
   int max_members = 0;
   for (long g = 0; g < groups; ++g) max_members = std::max(max_members, group_start_[g + 1] - group_start_[g]);
   bool same_point = evaluated_ && !at_anchors;
+  // Bit for bit (-0 and 0 differ): the stored result is these biases' own.
   for (int s = 0; s < slots && same_point; ++s)
-    for (int b = 0; b < kNumBiases; ++b) same_point &= evaluated_at_[s][b] == bias[s][b];
+    same_point = std::memcmp(evaluated_at_[s].data(), bias[s], kNumBiases * sizeof(double)) == 0;
+  if (same_point && (last_has_jacobians_ || !jacobians)) {
+    if (jacobians) return last_;
+    NormalEquations cost_only;
+    cost_only.squared_norm = last_.squared_norm;
+    return cost_only;
+  }
 
   ParallelForChunks(chunks, threads_, [&](int chunk) {
     NormalEquationSums& out = sums[chunk];
@@ -413,11 +420,14 @@ NormalEquations MlNormalEquations::AccumulateModel(double const* const* bias, bo
       }
     }
   });
+  NormalEquations result = Reduce(sums, slots, jacobians);
   if (!at_anchors) {
     for (int s = 0; s < slots; ++s) std::copy(bias[s], bias[s] + kNumBiases, evaluated_at_[s].begin());
     evaluated_ = true;
+    last_ = result;
+    last_has_jacobians_ = jacobians;
   }
-  return Reduce(sums, slots, jacobians);
+  return result;
 }
 
 template <class Model>

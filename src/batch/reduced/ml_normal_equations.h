@@ -156,12 +156,19 @@ class MlNormalEquations final : public ceres::CostFunction {
   std::vector<int> group_start_;  // into plots_, one past the end last
   std::vector<Plot> plots_;
   std::vector<Eigen::Vector3d> anchors_;
-  // The last evaluation: its biases and targets (offsets from the
-  // anchors), reused when the next is at the same biases; guarded by mutex_.
+  // The last evaluation: its biases, targets (offsets from the anchors)
+  // and result (H and g too when it had them), reused when the next is at
+  // the same biases; guarded by mutex_. At the very same biases an
+  // evaluation is a function of them alone, so the stored result is the
+  // bits a new one would give: Ceres' Jacobian at an accepted step, the
+  // polish's first, the information step's and the bias correction's
+  // evaluations at the solution are the last one's.
   mutable std::mutex mutex_;
   mutable std::vector<Eigen::Vector3d> targets_;
   mutable std::vector<BiasVector> evaluated_at_;
   mutable bool evaluated_ = false;
+  mutable NormalEquations last_;
+  mutable bool last_has_jacobians_ = false;
 };
 
 }  // namespace radreg
