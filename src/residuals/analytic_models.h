@@ -87,6 +87,39 @@ inline Eigen::Matrix3d PolarGradient(const Eigen::Vector3d& p, double* range) {
   return d;
 }
 
+// ∂²(r, θ, ε)/∂p² of PolarFromCartesian at p, one symmetric matrix per
+// coordinate (h² = x² + y², r² = h² + z², i, j over x and y):
+//   ∂²r/∂p² = (I - p pᵀ / r²) / r,
+//   ∂²θ/∂x² = -2 x y / h⁴,   ∂²θ/∂y² = 2 x y / h⁴,   ∂²θ/∂x∂y = (x² - y²) / h⁴,   θ's z terms 0,
+//   ∂²ε/∂i∂j = -z δ_ij / (h r²) + z i j (r² + 2 h²) / (h³ r⁴),
+//   ∂²ε/∂i∂z = -i (r² - 2 z²) / (h r⁴),   ∂²ε/∂z² = -2 h z / r⁴.
+// At h = 0 θ's and ε's are zero, as their gradients are (PolarGradient).
+// Checked against nested automatic differentiation (HessianJet) in
+// tests/residuals/analytic_models_test.cc.
+inline void PolarHessians(const Eigen::Vector3d& p, Eigen::Matrix3d* h) {
+  const double x = p.x(), y = p.y(), z = p.z();
+  const double h2 = x * x + y * y;
+  const double r2 = h2 + z * z;
+  const double r = std::sqrt(r2);
+  h[0] = (Eigen::Matrix3d::Identity() - p * p.transpose() / r2) / r;
+  h[1].setZero();
+  h[2].setZero();
+  if (!(h2 > 0.0)) return;
+  const double hh = std::sqrt(h2);
+  const double h4 = h2 * h2, r4 = r2 * r2;
+  h[1](0, 0) = -2.0 * x * y / h4;
+  h[1](1, 1) = 2.0 * x * y / h4;
+  h[1](0, 1) = h[1](1, 0) = (x * x - y * y) / h4;
+  const double diagonal = -z / (hh * r2);
+  const double product = z * (r2 + 2.0 * h2) / (hh * h2 * r4);
+  const double xy[2] = {x, y};
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 2; ++j) h[2](i, j) = (i == j ? diagonal : 0.0) + product * xy[i] * xy[j];
+    h[2](i, 2) = h[2](2, i) = -xy[i] * (r2 - 2.0 * z * z) / (hh * r4);
+  }
+  h[2](2, 2) = -2.0 * hh * z / r4;
+}
+
 // The derivatives of the ABCM's equivalent errors (Δθ_c, Δε_c) of
 // AbcmEquivalentErrorsAt with respect to the point (columns 0-2) and the
 // small rotation w (3-5), by hand (the Jet<6> evaluation they replace was a
@@ -200,6 +233,20 @@ struct RotationAnalytic {
       }
     }
     return predicted;
+  }
+
+  // ∂²(r, θ, ε)/∂x_enu² of Predict, one matrix per coordinate: with
+  // p = Tᵀ x_enu linear in x_enu, T H_c(p) Tᵀ (PolarHessians), the range's
+  // times (1 + kr). The ML bias correction's curvature
+  // (MlNormalEquations::ProfileScoreBias).
+  template <class Plot>
+  static void PredictionHessians(const Plot& g, const Eigen::Vector3d& x_enu, const double* bias,
+                                 const AttitudeRotation* cached, Eigen::Matrix3d* h) {
+    AttitudeRotation scratch;
+    const AttitudeRotation& rot = PlotRotation(g.attitude, bias, cached, &scratch);
+    analytic_internal::PolarHessians(rot.t.transpose() * x_enu, h);
+    for (int c = 0; c < 3; ++c) h[c] = rot.t * h[c] * rot.t.transpose();
+    h[0] *= 1.0 + bias[kRangeGain];
   }
 };
 

@@ -26,6 +26,7 @@
 #include "io/sensors_io.h"
 #include "model/angles.h"
 #include "residuals/attitude_rotation.h"
+#include "residuals/hessian_jet.h"
 #include "residuals/ml_residual.h"
 #include "residuals/ml_residual_analytic.h"
 #include "residuals/pairwise_residual.h"
@@ -185,6 +186,45 @@ TEST_P(AnalyticModels, PairwiseJacobiansMatchAutomaticDifferentiation) {
       const PairwiseGroupAnalyticResidual<AbcmAnalytic> fast_abcm({&s.a, &s.b, &s.c}, w6, {&ra, &rb, &rc});
       ExpectSameEvaluation(*ref_abcm, fast_abcm, {pa[k].data(), pb[k].data(), pc[k].data()});
     }
+  }
+}
+
+// RotationAnalytic::PredictionHessians (the ML bias correction's curvature)
+// against Ceres' nested Jets (HessianJet) through the templated rotation
+// model, on both platforms, at the scene's biases and off them, with the
+// radar's rotation cached, stale and absent, at targets in every quadrant
+// of azimuth and up to 0.1° from the radar's vertical axis (where the
+// angles' second derivatives grow as 1/cos² ε). Both are the same second
+// derivatives in a different order: 1e-10 of the matrix's largest entry.
+TEST_P(AnalyticModels, PredictionHessiansMatchNestedAutomaticDifferentiation) {
+  const Scene s = MakeScene(GetParam(), /*off_model=*/true);
+  for (const BiasVector& b : BiasPoints(s.bias_a)) {
+    const AttitudeRotation current = AttitudeRotationAt(b.data(), ReportedAttitude{});
+    const AttitudeRotation stale = AttitudeRotationAt(s.bias_b.data(), ReportedAttitude{});
+    for (const AttitudeRotation* cached : {&current, &stale, static_cast<const AttitudeRotation*>(nullptr)})
+      for (const double azimuth_deg : {30.0, 135.0, 225.0, 300.0})
+        for (const double elevation_deg : {-5.0, 3.0, 45.0, 85.0, 89.9}) {
+          const Eigen::Vector3d x_enu =
+              CartesianFromPolar(70e3, DegToRad(azimuth_deg), DegToRad(elevation_deg));
+          Eigen::Matrix3d analytic[3];
+          RotationAnalytic::PredictionHessians(s.a, x_enu, b.data(), cached, analytic);
+          Vec3<HessianJet> xj;
+          for (int i = 0; i < 3; ++i) xj[i] = HessianJet::Seed(x_enu[i], i);
+          HessianJet bj[kNumBiases];
+          for (int k = 0; k < kNumBiases; ++k) bj[k] = HessianJet(b[k]);
+          const Polar<HessianJet> p = RotationModel::Predict(s.a, xj, bj);
+          const HessianJet* pc[3] = {&p.range, &p.azimuth, &p.elevation};
+          for (int c = 0; c < 3; ++c) {
+            Eigen::Matrix3d jet;
+            for (int i = 0; i < 3; ++i)
+              for (int k = 0; k < 3; ++k) jet(i, k) = pc[c]->Hessian(i, k);
+            const double scale = jet.cwiseAbs().maxCoeff();
+            ASSERT_GT(scale, 0.0);
+            EXPECT_LT((analytic[c] - jet).cwiseAbs().maxCoeff(), 1e-10 * scale)
+                << "coordinate " << c << " at azimuth " << azimuth_deg << "°, elevation " << elevation_deg
+                << "°:\n" << analytic[c] << "\nagainst\n" << jet;
+          }
+        }
   }
 }
 

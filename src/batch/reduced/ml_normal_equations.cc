@@ -126,12 +126,23 @@ struct StackedTarget {
 
 // ∂²e/∂t_i∂t_j of a plot's whitened residual e (3: one matrix per
 // component) at target offset t: Ceres' nested Jets through the model's
-// templates (Reference, residuals/plot_models.h). e_c = (m_c - p_c) / σ_c
+// templates (Reference, residuals/plot_models.h), or for the rotation model
+// its hand-derived curvature (RotationAnalytic::PredictionHessians, checked
+// against the Jets in tests/residuals/analytic_models_test.cc: a tenth of
+// the time). `cached`: the radar's rotation at these biases. e_c = (m_c - p_c) / σ_c
 // up to a constant (MlWhitenedResidual: the azimuth wrap and the zenith
 // fold add multiples of π; both readings have ∂e_c/∂p_c = -1/σ_c), so its
 // second derivatives are -∂²p_c/∂t²/σ_c of the prediction p.
 template <class Reference, class Plot>
-void ResidualTargetHessians(const Plot& g, const Eigen::Vector3d& t, const double* bias, Eigen::Matrix3d* hessians) {
+void ResidualTargetHessians(const Plot& g, const Eigen::Vector3d& t, const double* bias,
+                            const AttitudeRotation* cached, Eigen::Matrix3d* hessians) {
+  if constexpr (std::is_same_v<Reference, RotationModel>) {
+    // x_enu = T(L, λ)ᵀ (anchor - X_s + t): ∂²/∂t² = T(L, λ) ∂²/∂x_enu² T(L, λ)ᵀ.
+    const Eigen::Vector3d x_enu = g.ecef_from_enu.transpose() * (g.anchor_from_radar + t);
+    RotationAnalytic::PredictionHessians(g, x_enu, bias, cached, hessians);
+    for (int r = 0; r < 3; ++r) hessians[r] = g.ecef_from_enu * hessians[r] * g.ecef_from_enu.transpose() / -g.sigma[r];
+    return;
+  }
   Vec3<HessianJet> tj;
   for (int i = 0; i < 3; ++i) tj[i] = HessianJet::Seed(t[i], i);
   HessianJet b[kNumBiases];
@@ -464,7 +475,8 @@ MlNormalEquations::ScoreBias MlNormalEquations::ScoreBiasModel(double const* con
       Eigen::Vector3d jxt_h = Eigen::Vector3d::Zero();
       for (int k = 0; k < n; ++k) {
         Eigen::Matrix3d hess[3];
-        ResidualTargetHessians<typename Model::Reference>(plots[k], t, bias[plots[k].slot], hess);
+        ResidualTargetHessians<typename Model::Reference>(plots[k], t, bias[plots[k].slot], &rotations[plots[k].slot],
+                                                         hess);
         for (int r = 0; r < 3; ++r) h[k][r] = (a_inv.array() * hess[r].array()).sum();
         jxt_h.noalias() += terms[k].jx.transpose() * h[k];
       }
