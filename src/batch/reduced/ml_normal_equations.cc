@@ -96,6 +96,25 @@ bool IllConditioned(const Eigen::Matrix3d& a) {
   return !(scale > 0.0 && a.determinant() > 1e-10 * scale * scale * scale);
 }
 
+// Whether a group has a plot within kProjectionElevationRad of its radar's
+// vertical axis. There the attitude biases' azimuth rows of J_b grow as
+// 1/cos ε like J_x's, and the Schur complement through H_xx⁻¹ cancels
+// them even where H_xx itself is well conditioned: on a pass overhead
+// (tests/sim/zenith_test.cc) the summed information's smallest scaled
+// eigenvalue was -1e-7 with only the conditioning test, -1e-7 with plots
+// above 89° projected explicitly too, and rounding (1e-15) with those above
+// 85°. Above 80° (the ABCM's own default limit, where 1/cos ε > 5.8) the
+// group is projected explicitly (StackedTarget below), positive
+// semi-definite by construction; such plots are rare, so this costs little.
+constexpr double kProjectionElevationRad = 80.0 * kPi / 180.0;
+
+template <class Plot>
+bool NearVerticalAxis(const Plot* plots, int n) {
+  for (int k = 0; k < n; ++k)
+    if (std::abs(plots[k].measured.elevation) > kProjectionElevationRad) return true;
+  return false;
+}
+
 // An ill-conditioned group's target least squares from the Householder QR
 // of its stacked J_x (3n x 3), never forming J_xᵀJ_x: Q's columns span J_x's
 // range, so the projection of e and J_b on it is exact to rounding of J_x,
@@ -374,7 +393,7 @@ NormalEquations MlNormalEquations::AccumulateModel(double const* const* bias, bo
         }
       }
       if (!at_anchors) targets_[g] = t;
-      const bool ill_conditioned = IllConditioned(a);
+      const bool ill_conditioned = IllConditioned(a) || NearVerticalAxis(plots, n);
       if (ill_conditioned) stacked.Factor(terms.data(), n);
       // The group's cost at its optimal target, to second order from the
       // last iterate: s - bᵀ H_xx⁻¹ b (= s - |Qᵀe|²), the constant of the
