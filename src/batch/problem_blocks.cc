@@ -145,18 +145,27 @@ PolishSummary PolishMinimum(ceres::Problem* problem, int threads) {
     // A Gauss-Newton step can overshoot along a weak direction where the
     // residuals' own curvature (which Gauss-Newton leaves out) is not small
     // against the information: the directional derivative then changes
-    // sign across the step. The secant on it, from gradients alone, puts
-    // the point at the minimum along that step; then Gauss-Newton goes on.
+    // sign across the step s. The gradients at its two ends then say what
+    // H lacks: the next step is taken with H + v vᵀ / (vᵀs), v = (g₁ - g₀)
+    // - H s, the symmetric rank-one secant update (Nocedal & Wright,
+    // Numerical Optimization, 2nd ed., §6.2), for which (H + ...) s =
+    // g₁ - g₀ holds. Where that curvature persists from step to step (ML's
+    // profile cost at 10⁶ plots: a GN step 2 % too long along the same
+    // weak direction each time) the corrected step lands at the minimum to
+    // the polish's tolerance; a point placed at the minimum along s and
+    // Gauss-Newton from there (the secant, taken should vᵀs not be
+    // positive) overshot again and cost an evaluation more each time.
+    double along_before = 0.0, along_after = 0.0;  // gᵀs at the step's start and here
+    bool overshot = false;
     if (last_step.size() == n && !secant_done) {
-      const double a = last_gradient.dot(last_step);  // < 0: a descent step
-      const double b = g.dot(last_step);
-      if (a < 0.0 && b > 0.0) {
-        const double alpha = -a / (b - a);
-        place(before, alpha * last_step);
-        secant_done = true;
-        continue;
-      }
+      along_before = last_gradient.dot(last_step);  // < 0: a descent step
+      along_after = g.dot(last_step);
+      overshot = along_before < 0.0 && along_after > 0.0;
     }
+    const auto secant = [&]() {
+      place(before, (-along_before / (along_after - along_before)) * last_step);
+      secant_done = true;
+    };
     secant_done = false;
     // H = J^T J from the row-major Jacobian.
     const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor, int>> j(
@@ -174,8 +183,8 @@ PolishSummary PolishMinimum(ceres::Problem* problem, int threads) {
     const Eigen::SimplicialLDLT<Sparse> ldlt(a);
     if (ldlt.info() != Eigen::Success) break;
     const Eigen::VectorXd rhs = -(scale.asDiagonal() * g);
-    const Eigen::VectorXd y = ldlt.solve(rhs);
-    const Eigen::VectorXd delta = scale.asDiagonal() * y;
+    Eigen::VectorXd y = ldlt.solve(rhs);
+    Eigen::VectorXd delta = scale.asDiagonal() * y;
     // Predicted decrease of the Gauss-Newton model: -g.delta - delta.H.delta / 2.
     const double predicted = -g.dot(delta) - 0.5 * delta.dot(h * delta);
     summary.last_predicted_decrease = predicted;
@@ -183,6 +192,26 @@ PolishSummary PolishMinimum(ceres::Problem* problem, int threads) {
     if (predicted < kPolishDecrease) {
       summary.converged = true;
       break;
+    }
+    if (overshot) {
+      // vᵀs = sᵀ(g₁ - g₀) - sᵀHs > 0: the curvature along s exceeds
+      // Gauss-Newton's. Sherman-Morrison on the factorisation of the scaled
+      // A = D H D + μ I (x = D x̃): the update is u uᵀ / (vᵀs), u = D v.
+      const Eigen::VectorXd v = (g - last_gradient) - h * last_step;
+      const double vs = v.dot(last_step);
+      const Eigen::VectorXd u = scale.asDiagonal() * v;
+      const Eigen::VectorXd z = ldlt.solve(u);
+      const double denominator = vs + u.dot(z);
+      if (!(vs > 0.0) || !(denominator > 0.0) || !z.allFinite()) {
+        secant();
+        continue;
+      }
+      y -= z * (u.dot(y) / denominator);
+      delta = scale.asDiagonal() * y;
+      if (!delta.allFinite()) {
+        secant();
+        continue;
+      }
     }
     save();
     place(before, delta);

@@ -45,7 +45,8 @@ double EvaluateResidualBlock(const ceres::Problem& problem, ceres::ResidualBlock
 
 // Gauss-Newton steps from where Levenberg-Marquardt stopped, to locate the
 // minimum to rounding rather than to where the cost stops telling points
-// apart (see the .cc). Every parameter block that is not constant moves
+// apart (see the .cc); after a step that overshot, corrected by the
+// symmetric rank-one secant update from the gradients at its two ends. Every parameter block that is not constant moves
 // (through its manifold). Steps stop when the Gauss-Newton model's
 // predicted decrease, in the whitened residuals' units (a step of d
 // standard deviations along a determined direction predicts d^2/2), falls
