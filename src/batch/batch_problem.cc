@@ -507,7 +507,8 @@ ceres::Solver::Summary BatchProblem::SolveFusedPairwise(const ceres::Solver::Opt
   // until a step below the tolerance (the sample's or the whole's); false
   // when a solve was not usable.
   const auto iterate = [&](bool sample, int* outer_count, const std::function<void()>& relinearise) {
-    const double tolerance = sample ? kPairwiseSampleTolerance : kPairwiseFixedPointTolerance;
+    const double tolerance = sample ? std::max(kPairwiseSampleTolerance, options_.pairwise_tolerance_sigma)
+                                     : options_.pairwise_tolerance_sigma;
     double relaxation = 1.0;
     AndersonAcceleration acceleration(kPairwiseAccelerationMemory);
     bool accelerated = false;  // the current iterate was extrapolated

@@ -144,6 +144,10 @@ struct BatchOptions {
   // this many, scaled to the whole) until within ~1 σ (same fixed point;
   // 0: never; batch_problem.cc SolveFusedPairwise).
   long pairwise_sample_pairs = 65536;
+  // The fused pairwise fixed point's stopping step (σ): a caller that
+  // needs the pairwise estimate to less (the ML cross-check,
+  // batch/calibrate.h kMlCrossCheckPairwiseTolerance) saves passes.
+  double pairwise_tolerance_sigma = kPairwiseFixedPointTolerance;
   TrajectoryOptions trajectory;  // Formulation::kTrajectory only
   // Per-solve log lines (Ceres' brief report, the result's warnings) at
   // INFO / WARNING (true) or VLOG(1) (false: inside a study,

@@ -296,25 +296,31 @@ MlBiasCorrection CorrectMlBias(const BatchProblem& bp, const Sensors& sensors, c
   return c;
 }
 
-// BatchOptions::ml_cross_check: the pairwise solution of the same plots
-// against ML's, over the data-determined parameters and Δθ - Δϕ per radar.
-MlCrossCheck CrossCheckMl(const CalibrationData& data, const Sensors& sensors, const BatchOptions& options,
-                          CalibrationResult* ml) {
-  MlCrossCheck check;
+// Whether RunBatch checks an ML solve against the pairwise formulation
+// (BatchOptions::ml_cross_check; not with a robust loss, whose
+// down-weighting differs between the two).
+bool WantsMlCrossCheck(const BatchOptions& options, bool solve) {
+  return options.ml_cross_check && options.formulation == Formulation::kMl && solve &&
+         options.loss == LossKind::kNone;
+}
+
+// The cross-check's pairwise solution of the same plots, from the same
+// start (the biases held fixed are the start's in both).
+CalibrationResult SolvePairwiseForCrossCheck(const CalibrationData& data, const Sensors& sensors,
+                                             const BatchOptions& options, const std::vector<BiasVector>& start) {
   BatchOptions po = options;
   po.formulation = Formulation::kPairwise;
   po.ml_cross_check = false;
   po.log_per_solve = false;
-  // From ML's estimate, not from the prior mean: the fused pairwise
-  // formulation's fixed point does not depend on where its iteration
-  // starts (to its 1e-8 σ tolerance), and from near it needs fewer
-  // re-linearisation passes over the pairs (at 10⁶ plots the prior mean
-  // is 3.6·10³ σ away: 9 passes). The biases held fixed are the start's
-  // in both (ML keeps them). No start on a sample (BatchOptions::
-  // pairwise_sample_pairs): its own fixed point is several σ from the
-  // whole's, farther than ML's estimate.
-  po.pairwise_sample_pairs = 0;
-  const CalibrationResult pw = RunBatch(data, sensors, po, true, ml->biases);
+  po.pairwise_tolerance_sigma = kMlCrossCheckPairwiseTolerance;
+  return RunBatch(data, sensors, po, true, start);
+}
+
+// BatchOptions::ml_cross_check: the pairwise solution pw of the same plots
+// against ML's, over the data-determined parameters and Δθ - Δϕ per radar.
+MlCrossCheck CrossCheckMl(const CalibrationResult& pw, const CalibrationData& data, const BatchOptions& options,
+                          CalibrationResult* ml) {
+  MlCrossCheck check;
   if (!pw.converged) {
     check.note = "the pairwise solve did not converge (" + pw.termination + ")";
     return check;
@@ -344,13 +350,24 @@ MlCrossCheck CrossCheckMl(const CalibrationData& data, const Sensors& sensors, c
   }
   if (!check.computed) check.note = "no data-determined quantity to compare";
   if (check.computed && check.max_sigma > kMlCrossCheckSigmas) {
-    char buf[700];
-    std::snprintf(buf, sizeof buf,
-                  "ML and the pairwise formulation differ by %.2fσ (ML std) on %s (> %.1fσ): with this many "
-                  "plots the per-instant ML's own bias (O(σ²) per instant, from estimating every target "
-                  "position with the biases) is comparable to its std; the pairwise formulation removes it "
-                  "(docs/pairwise.md): prefer --formulation pairwise",
-                  check.max_sigma, check.max_quantity.c_str(), kMlCrossCheckSigmas);
+    char buf[900];
+    const bool corrected = ml->ml_bias_correction && ml->ml_bias_correction->applied;
+    if (corrected) {
+      std::snprintf(buf, sizeof buf,
+                    "ML (bias-corrected) and the pairwise formulation differ by %.2fσ (ML std) on %s (> %.1fσ): "
+                    "the first-order correction of the per-instant ML's own bias (docs/ml_bias.md) does not "
+                    "account for the difference (its higher orders at this noise, or plots the model does not "
+                    "fit); the pairwise formulation has no such bias (docs/pairwise.md): compare with "
+                    "--formulation pairwise",
+                    check.max_sigma, check.max_quantity.c_str(), kMlCrossCheckSigmas);
+    } else {
+      std::snprintf(buf, sizeof buf,
+                    "ML and the pairwise formulation differ by %.2fσ (ML std) on %s (> %.1fσ): with this many "
+                    "plots the per-instant ML's own bias (O(σ²) per instant, from estimating every target "
+                    "position with the biases) is comparable to its std; --ml_bias_correction removes it to "
+                    "first order (docs/ml_bias.md), the pairwise formulation has none (docs/pairwise.md)",
+                    check.max_sigma, check.max_quantity.c_str(), kMlCrossCheckSigmas);
+    }
     ml->warnings.push_back(buf);
     SolveLog(options.log_per_solve, SolveLogLevel::kWarning, buf);
   }
@@ -375,10 +392,25 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
     return res;
   }
 
-  BatchProblem bp(data, sensors, options, start);
+  // The ML cross-check's pairwise solve comes first: its estimate, within
+  // a few σ of ML's (their difference is ML's incidental-parameter bias),
+  // is where ML starts (at 10⁶ plots 3 Levenberg-Marquardt iterations
+  // instead of 5 from the prior mean, 3.6·10³ σ away). ML's minimum does
+  // not depend on the start (the polish takes it there to ~1e-8 σ).
+  std::optional<CalibrationResult> pairwise;
+  auto setup_start = t0;
+  if (WantsMlCrossCheck(options, solve)) {
+    pairwise = SolvePairwiseForCrossCheck(data, sensors, options, start);
+    setup_start = std::chrono::steady_clock::now();
+    SolveLog(options.log_per_solve, SolveLogLevel::kInfo,
+             "the cross-check's pairwise solve: " +
+                 std::to_string(std::chrono::duration<double>(setup_start - t0).count()) + " s");
+  }
+  BatchProblem bp(data, sensors, options, pairwise && pairwise->converged ? pairwise->biases : start);
   SolveLog(options.log_per_solve, SolveLogLevel::kInfo,
            "setting up the problem: " +
-               std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()) + " s");
+               std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count()) +
+               " s");
   res.plots_used = bp.plots_used();
   res.multi_radar_groups = bp.multi_radar_groups();
   res.single_radar_groups = bp.single_radar_groups();
@@ -483,8 +515,8 @@ CalibrationResult RunBatch(const CalibrationData& data, const Sensors& sensors,
     res.ml_bias_correction = CorrectMlBias(bp, sensors, start, info, &res);
   }
   if (options.ml_cross_check && options.formulation == Formulation::kMl && solve && res.multi_radar_groups > 0) {
-    if (options.loss == LossKind::kNone) {
-      res.ml_cross_check = CrossCheckMl(data, sensors, options, &res);
+    if (pairwise) {
+      res.ml_cross_check = CrossCheckMl(*pairwise, data, options, &res);
     } else {
       res.ml_cross_check = MlCrossCheck{};
       res.ml_cross_check->note = "a robust loss is given (compare by hand with --formulation pairwise and the same --loss)";

@@ -73,6 +73,12 @@ struct DownWeighted {
 // kMlCrossCheckSigmas of ML's std is warned about (on chen2012's 400 plots
 // the two agree to ~0.01σ; at 10⁶ plots, corrected, to 0.21σ).
 inline constexpr double kMlCrossCheckSigmas = 0.5;
+// The cross-check's pairwise solve stops at a fixed-point step below this
+// (σ; BatchOptions::pairwise_tolerance_sigma) instead of 1e-8 σ: it is
+// compared at kMlCrossCheckSigmas and is where ML starts (its own polish
+// then takes ML to its minimum), so a finer one gains nothing (at 10⁶
+// plots 4 passes over the pairs instead of 7).
+inline constexpr double kMlCrossCheckPairwiseTolerance = 1e-3;
 
 struct MlCrossCheck {
   bool computed = false;

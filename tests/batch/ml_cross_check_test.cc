@@ -24,7 +24,7 @@ Problem Chen2012() { return ReadProblem(std::string(RADREG_SOURCE_DIR) + "/probl
 
 bool HasCrossCheckWarning(const CalibrationResult& r) {
   for (const std::string& w : r.warnings)
-    if (w.find("ML and the pairwise formulation differ by") != std::string::npos) return true;
+    if (w.find("and the pairwise formulation differ by") != std::string::npos) return true;
   return false;
 }
 
@@ -44,9 +44,14 @@ TEST(MlCrossCheck, AgreesOnTheReferenceProblem) {
   ASSERT_TRUE(r.ml_cross_check->computed) << r.ml_cross_check->note;
   EXPECT_LT(r.ml_cross_check->max_sigma, 0.5 * kMlCrossCheckSigmas) << r.ml_cross_check->max_quantity;
   EXPECT_FALSE(HasCrossCheckWarning(r));
-  // The cross-check does not touch the ML solution.
-  for (size_t k = 0; k < r.biases.size(); ++k)
-    for (int b = 0; b < kNumBiases; ++b) EXPECT_EQ(r.biases[k][b], plain.biases[k][b]);
+  // The cross-check moves only ML's start (to the pairwise estimate): the
+  // same minimum, each run's polish within ~1.4e-8 σ of it (a predicted
+  // decrease below kPolishDecrease), so within 1e-7 of a posterior std.
+  for (int i = 0; i < r.space.size(); ++i) {
+    const double sd = *r.Std(i);
+    const int k = r.space.radar[i], b = r.space.bias[i];
+    EXPECT_NEAR(r.biases[k][b], plain.biases[k][b], 1e-7 * sd) << r.space.names[i];
+  }
   // With a robust loss it is not made, and says so.
   o.loss = LossKind::kCauchy;
   const CalibrationResult robust = RunBatch(data, run.sensors, o, true, PriorMeans(data, run.sensors));
