@@ -108,7 +108,9 @@ class MlNormalEquations final : public ceres::CostFunction {
   // averaged over the target's estimation error (covariance H_xx⁻¹),
   // projected off the target's tangent space and onto the biases. The
   // second derivatives are Ceres' nested Jets through the model's
-  // templates (Model::Reference, residuals/plot_models.h). g's expectation
+  // templates (Model::Reference, residuals/plot_models.h), or for the
+  // rotation model its curvature by hand, checked against them
+  // (RotationAnalytic::PredictionHessians). g's expectation
   // at the true biases is Σ_g b_g: the ML estimate errs by -H⁻¹ Σ_g b_g,
   // which BatchOptions::ml_bias_correction adds back (batch/calibrate.cc).
   // Ill-conditioned groups (next to a radar's vertical axis, where the
