@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include <glog/logging.h>
 
@@ -536,7 +537,7 @@ void FinishResult(const CalibrationData& data, const BiasInformation& info, Cali
   res.posterior = PosteriorCovariance(h_data + h_prior);
   res.data_only = PosteriorCovariance(h_data);
   PlotSummary summary = SummarisePlots(data);
-  res.coverage = summary.coverage;
+  res.coverage = std::move(summary.coverage);
   if (res.space.size() == 0) {
     res.warnings.push_back(
         "nothing to estimate: every bias (and clock offset) is fixed; the report gives the fit at the fixed "

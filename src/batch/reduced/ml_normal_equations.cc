@@ -101,9 +101,9 @@ bool IllConditioned(const Eigen::Matrix3d& a) {
 // 1/cos ε like J_x's, and the Schur complement through H_xx⁻¹ cancels
 // them even where H_xx itself is well conditioned: on a pass overhead
 // (tests/sim/zenith_test.cc) the summed information's smallest scaled
-// eigenvalue was -1e-7 with only the conditioning test, -1e-7 with plots
+// eigenvalue was -9e-8 with only the conditioning test, -4e-7 with plots
 // above 89° projected explicitly too, and rounding (1e-15) with those above
-// 85°. Above 80° (the ABCM's own default limit, where 1/cos ε > 5.8) the
+// 85° (8 runs, measured, not derived). Above 80° (the ABCM's own default limit, where 1/cos ε > 5.8) the
 // group is projected explicitly (StackedTarget below), positive
 // semi-definite by construction; such plots are rare, so this costs little.
 constexpr double kProjectionElevationRad = 80.0 * kPi / 180.0;
@@ -143,6 +143,28 @@ struct StackedTarget {
   Eigen::Vector3d Step() const { return r.triangularView<Eigen::Upper>().solve(-qte); }
 };
 
+// ResidualTargetHessians (below) by Ceres' nested Jets through
+// Reference::Predict: any model.
+template <class Reference, class Plot>
+void ResidualTargetHessiansByJets(const Plot& g, const Eigen::Vector3d& t, const double* bias,
+                                  Eigen::Matrix3d* hessians) {
+  Vec3<HessianJet> tj;
+  for (int i = 0; i < 3; ++i) tj[i] = HessianJet::Seed(t[i], i);
+  HessianJet b[kNumBiases];
+  for (int k = 0; k < kNumBiases; ++k) b[k] = HessianJet(bias[k]);
+  Vec3<HessianJet> d_ecef;
+  for (int i = 0; i < 3; ++i) d_ecef[i] = tj[i] + g.anchor_from_radar[i];
+  Vec3<HessianJet> x_enu;
+  for (int r = 0; r < 3; ++r)
+    x_enu[r] = g.ecef_from_enu(0, r) * d_ecef[0] + g.ecef_from_enu(1, r) * d_ecef[1] +
+               g.ecef_from_enu(2, r) * d_ecef[2];
+  const Polar<HessianJet> p = Reference::template Predict<HessianJet>(g, x_enu, b);
+  const HessianJet* pc[3] = {&p.range, &p.azimuth, &p.elevation};
+  for (int r = 0; r < 3; ++r)
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k) hessians[r](i, k) = -pc[r]->Hessian(i, k) / g.sigma[r];
+}
+
 // ∂²e/∂t_i∂t_j of a plot's whitened residual e (3: one matrix per
 // component) at target offset t: Ceres' nested Jets through the model's
 // templates (Reference, residuals/plot_models.h), or for the rotation model
@@ -160,23 +182,9 @@ void ResidualTargetHessians(const Plot& g, const Eigen::Vector3d& t, const doubl
     const Eigen::Vector3d x_enu = g.ecef_from_enu.transpose() * (g.anchor_from_radar + t);
     RotationAnalytic::PredictionHessians(g, x_enu, bias, cached, hessians);
     for (int r = 0; r < 3; ++r) hessians[r] = g.ecef_from_enu * hessians[r] * g.ecef_from_enu.transpose() / -g.sigma[r];
-    return;
+  } else {
+    ResidualTargetHessiansByJets<Reference>(g, t, bias, hessians);
   }
-  Vec3<HessianJet> tj;
-  for (int i = 0; i < 3; ++i) tj[i] = HessianJet::Seed(t[i], i);
-  HessianJet b[kNumBiases];
-  for (int k = 0; k < kNumBiases; ++k) b[k] = HessianJet(bias[k]);
-  Vec3<HessianJet> d_ecef;
-  for (int i = 0; i < 3; ++i) d_ecef[i] = tj[i] + g.anchor_from_radar[i];
-  Vec3<HessianJet> x_enu;
-  for (int r = 0; r < 3; ++r)
-    x_enu[r] = g.ecef_from_enu(0, r) * d_ecef[0] + g.ecef_from_enu(1, r) * d_ecef[1] +
-               g.ecef_from_enu(2, r) * d_ecef[2];
-  const Polar<HessianJet> p = Reference::template Predict<HessianJet>(g, x_enu, b);
-  const HessianJet* pc[3] = {&p.range, &p.azimuth, &p.elevation};
-  for (int r = 0; r < 3; ++r)
-    for (int i = 0; i < 3; ++i)
-      for (int k = 0; k < 3; ++k) hessians[r](i, k) = -pc[r]->Hessian(i, k) / g.sigma[r];
 }
 
 }  // namespace

@@ -153,7 +153,7 @@ void PairwiseNormalEquations::AddPair(int plot_a, int plot_b, const Eigen::Matri
 void PairwiseNormalEquations::AddPairs(std::vector<std::pair<int, int>> plots,
                                        const std::function<Eigen::Matrix3d(int, int)>& whitening) {
   const size_t first = pairs_.size();
-  ResizeForWriting(&pairs_, first + plots.size(), threads_);
+  pairs_.resize(first + plots.size());  // default-initialised (BulkAllocator): the loop below touches first
   constexpr long kChunk = 4096;
   ParallelForChunks(ChunkCount(static_cast<long>(plots.size()), kChunk), threads_, [&](int c) {
     const size_t end = std::min(plots.size(), static_cast<size_t>(c + 1) * kChunk);
